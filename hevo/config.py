@@ -1,0 +1,214 @@
+"""Node configuration files (`NODE.yaml`): parsing, validation with clear errors, defaults from the paper.
+
+Format and an example: docs/node-config.md.  Every error names the file, the line, the key and what was
+expected; nothing here raises anything but `ConfigError` for bad input.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from pathlib import Path
+from typing import Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from hevo.sim.world import ACTUATORS, SENSORS
+from hevo.tasks import TASKS, Task
+from hevo.tasks.maze import MazeFileError
+
+
+class ConfigError(Exception):
+    """Bad user input; the message is complete and meant to be printed as it is."""
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+class Evolution(_Strict):
+    """The paper's EA (REFERENCE.md §4)."""
+
+    generations: int = Field(100, ge=1)
+    runs: int = Field(10, ge=1)
+    population: int = Field(100, ge=2)
+    elites: int = Field(5, ge=1)
+    samples: int = Field(50, ge=1)
+    mutation_rate: float = Field(0.1, ge=0.0, le=1.0)
+    mutation_sd: float = Field(1.0, ge=0.0)
+    init_sd: float = Field(2.0, ge=0.0)
+    seed: int = Field(0, ge=0)
+
+    @model_validator(mode="after")
+    def _elites_fit(self) -> Evolution:
+        if self.elites >= self.population:
+            raise ValueError(f"elites ({self.elites}) must be fewer than population ({self.population})")
+        return self
+
+
+class PostEvaluation(_Strict):
+    samples: int = Field(100, ge=1)  # per environment configuration
+
+
+class CTRNNOptions(_Strict):
+    jbot_compat: bool = True
+
+
+NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
+
+
+class NodeConfig(_Strict):
+    """One evolved behaviour primitive: a CTRNN from `inputs` through `hidden` neurons to the wheels."""
+
+    name: str
+    kind: Literal["evolved-primitive"] = "evolved-primitive"
+    task: str
+    task_options: dict[str, Any] = Field(default_factory=dict)
+    inputs: list[str] = Field(min_length=1)
+    hidden: int = Field(10, ge=1, le=64)
+    outputs: list[str] = Field(default_factory=lambda: list(ACTUATORS))
+    steps: int | None = Field(None, ge=1)
+    ctrnn: CTRNNOptions = Field(default_factory=CTRNNOptions)
+    evolution: Evolution = Field(default_factory=Evolution)
+    posteval: PostEvaluation = Field(default_factory=PostEvaluation)
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v: str) -> str:
+        if not NAME.match(v):
+            raise ValueError("expected a name of letters, digits, '-' and '_', starting with a letter")
+        return v
+
+    @field_validator("task")
+    @classmethod
+    def _task(cls, v: str) -> str:
+        if v not in TASKS:
+            raise ValueError(f"unknown task {v!r}; expected one of: {', '.join(sorted(TASKS))}")
+        return v
+
+    @field_validator("inputs")
+    @classmethod
+    def _inputs(cls, v: list[str]) -> list[str]:
+        for s in v:
+            if s not in SENSORS:
+                raise ValueError(f"unknown sensor {s!r}; expected some of: {', '.join(SENSORS)}")
+        if len(set(v)) != len(v):
+            raise ValueError("a sensor is listed twice")
+        return v
+
+    @field_validator("outputs")
+    @classmethod
+    def _outputs(cls, v: list[str]) -> list[str]:
+        if v != list(ACTUATORS):
+            raise ValueError(f"a behaviour primitive drives {list(ACTUATORS)}")
+        return v
+
+    # -- derived --
+    @property
+    def input_ids(self) -> list[int]:
+        return [SENSORS.index(s) for s in self.inputs]
+
+    def make_task(self) -> Task:
+        cls = TASKS[self.task]
+        return cls(cls.Opts.model_validate(self.task_options))
+
+    @property
+    def max_steps(self) -> int:
+        return self.steps if self.steps is not None else TASKS[self.task].default_steps
+
+    def resolved(self) -> dict[str, Any]:
+        """The full config with every default filled in (written beside the results)."""
+        d = self.model_dump()
+        d["steps"] = self.max_steps
+        d["task_options"] = self.make_task().opts.model_dump()
+        return d
+
+    def digest(self) -> str:
+        """Hash of everything that shapes a run's generations (not how many generations or runs)."""
+        d = self.resolved()
+        d["evolution"] = {k: v for k, v in d["evolution"].items() if k not in ("generations", "runs")}
+        d.pop("posteval")
+        return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _line_map(node: yaml.Node, path: tuple = (), out: dict | None = None) -> dict[tuple, int]:
+    """Line (1-based) of every key path in a composed YAML document."""
+    out = {} if out is None else out
+    if isinstance(node, yaml.MappingNode):
+        for k, v in node.value:
+            p = (*path, k.value)
+            out[p] = k.start_mark.line + 1
+            _line_map(v, p, out)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, v in enumerate(node.value):
+            p = (*path, i)
+            out[p] = v.start_mark.line + 1
+            _line_map(v, p, out)
+    return out
+
+
+def read_yaml(path: str | Path) -> tuple[Any, dict[tuple, int]]:
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"{p}: no such file") from None
+    except OSError as exc:
+        raise ConfigError(f"{p}: cannot read ({exc.strerror})") from None
+    try:
+        data = yaml.safe_load(text)
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}" if mark else ""
+        raise ConfigError(f"{p}{where}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    return data, (_line_map(root) if root is not None else {})
+
+
+def _explain(err: dict, model: type[BaseModel] | None) -> str:
+    kind, msg = err["type"], err["msg"]
+    if kind == "extra_forbidden":
+        return "unknown key"
+    if kind == "missing":
+        return "required key is missing"
+    if msg.startswith("Value error, "):
+        return msg[len("Value error, ") :]
+    got = err.get("input")
+    return f"{msg} (got {got!r})" if not isinstance(got, dict | list) else msg
+
+
+def format_errors(path: Path, exc: ValidationError, lines: dict[tuple, int], prefix: tuple = ()) -> str:
+    out = []
+    for err in exc.errors():
+        loc = (*prefix, *err["loc"])
+        line = None
+        for n in range(len(loc), -1, -1):
+            if loc[:n] in lines:
+                line = lines[loc[:n]]
+                break
+        key = ".".join(str(x) for x in loc) or "(top level)"
+        where = f"{path}:{line}" if line else str(path)
+        out.append(f"{where}: {key}: {_explain(err, None)}")
+    return "\n".join(out)
+
+
+def load_node(path: str | Path) -> NodeConfig:
+    """Parse and validate a node file; raise ConfigError with every problem found."""
+    p = Path(path)
+    data, lines = read_yaml(p)
+    if not isinstance(data, dict):
+        raise ConfigError(f"{p}: expected a mapping of keys (name, task, inputs, ...) at the top level")
+    try:
+        node = NodeConfig.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_errors(p, exc, lines)) from None
+    try:
+        node.make_task()
+    except ValidationError as exc:
+        raise ConfigError(format_errors(p, exc, lines, prefix=("task_options",))) from None
+    except MazeFileError as exc:
+        line = lines.get(("task_options", "mazes"))
+        raise ConfigError(f"{p}:{line}: task_options.mazes: {exc}" if line else f"{p}: {exc}") from None
+    return node

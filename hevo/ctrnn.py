@@ -1,0 +1,140 @@
+"""The CTRNN of the paper and its genome codec, as JBotEvolver ran them (REFERENCE.md §3).
+
+Inputs feed a fully recurrent hidden layer (self-connections included); the hidden layer feeds the outputs.
+Gene order: Win (i*A+j), Whh (i*B+j), hidden biases, taus, Who (i*B+j), output biases.
+
+`jbot_compat=True` reproduces JBotEvolver's output quirk: the output accumulator is never zeroed, so what
+ran was o(t) = sigma(o(t-1) + sum + bias).  `False` gives the textbook o(t) = sigma(sum + bias).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba as nb
+import numpy as np
+
+from hevo.sim.jitopts import FASTMATH
+
+GENE_MIN = -10.0
+GENE_MAX = 10.0
+EULER_STEP = 0.2
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Sizes of one CTRNN: A inputs, B hidden, C outputs."""
+
+    inputs: int
+    hidden: int
+    outputs: int
+
+    @property
+    def genome_length(self) -> int:
+        a, b, c = self.inputs, self.hidden, self.outputs
+        return (a + 1) * b + b * b + (b + 1) * c + b
+
+    def decode(self, genome: np.ndarray) -> dict[str, np.ndarray]:
+        """Named parameter blocks (views) of one genome, taus mapped to time constants."""
+        a, b, c = self.inputs, self.hidden, self.outputs
+        g = np.asarray(genome, dtype=np.float64)
+        if g.shape != (self.genome_length,):
+            raise ValueError(f"genome has {g.shape} genes, layout {a}-{b}-{c} needs {self.genome_length}")
+        o = np.cumsum([0, a * b, b * b, b, b, b * c, c])
+        return {
+            "w_in": g[o[0] : o[1]].reshape(b, a),
+            "w_hh": g[o[1] : o[2]].reshape(b, b),
+            "b_h": g[o[2] : o[3]],
+            "tau": tau_from_gene(g[o[3] : o[4]]),
+            "w_out": g[o[4] : o[5]].reshape(c, b),
+            "b_out": g[o[5] : o[6]],
+        }
+
+
+def tau_from_gene(g: np.ndarray | float) -> np.ndarray | float:
+    """tau = 10^(-1 + 2.5 (g + 10) / 20), so genes in [-10, 10] give tau in [0.1, 31.6]."""
+    return 10.0 ** (-1.0 + 2.5 * (np.asarray(g) + 10.0) / 20.0)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def sigmoid(x: float) -> float:
+    return 1.0 / (1.0 + np.exp(-x))
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def ctrnn_reset(genome, a, b, c, rate, y, z, o):
+    """State to zero; `rate` = 0.2/tau per hidden neuron; `z` = sigma(y + b_h) of the current state."""
+    hb = a * b + b * b
+    for i in range(b):
+        tau = 10.0 ** (-1.0 + 2.5 * (genome[hb + b + i] + 10.0) / 20.0)
+        rate[i] = EULER_STEP / tau
+        y[i] = 0.0
+        z[i] = sigmoid(genome[hb + i])
+    for k in range(c):
+        o[k] = 0.0
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def ctrnn_step(genome, a, b, c, rate, y, z, o, inputs, jbot_compat):
+    """One Euler step of 0.2: hidden deltas from the old states, then outputs from the new ones.
+
+    `z` carries sigma(y + b_h) between steps, so each step evaluates the hidden sigmoids once.
+    """
+    whh = a * b
+    hb = whh + b * b
+    who = hb + 2 * b
+    ob = who + c * b
+    for i in range(b):
+        acc = -y[i]
+        base = i * a
+        for j in range(a):
+            acc += genome[base + j] * inputs[j]
+        base = whh + i * b
+        for j in range(b):
+            acc += genome[base + j] * z[j]
+        y[i] += rate[i] * acc
+    for i in range(b):
+        z[i] = sigmoid(y[i] + genome[hb + i])
+    for k in range(c):
+        acc = genome[ob + k]
+        if jbot_compat:
+            acc += o[k]
+        base = who + k * b
+        for j in range(b):
+            acc += genome[base + j] * z[j]
+        o[k] = sigmoid(acc)
+
+
+class CTRNN:
+    """One network stepped from Python (tests, the off-board runner); the kernels call the njit functions."""
+
+    def __init__(self, layout: Layout, genome: np.ndarray, jbot_compat: bool = True):
+        if len(genome) != layout.genome_length:
+            raise ValueError(f"genome has {len(genome)} genes, layout needs {layout.genome_length}")
+        self.layout = layout
+        self.genome = np.ascontiguousarray(genome, dtype=np.float64)
+        self.jbot_compat = jbot_compat
+        b, c = layout.hidden, layout.outputs
+        self.rate, self.y, self.z, self.o = np.zeros(b), np.zeros(b), np.zeros(b), np.zeros(c)
+        self.reset()
+
+    def reset(self) -> None:
+        lo = self.layout
+        ctrnn_reset(self.genome, lo.inputs, lo.hidden, lo.outputs, self.rate, self.y, self.z, self.o)
+
+    def step(self, inputs: np.ndarray) -> np.ndarray:
+        lo = self.layout
+        x = np.ascontiguousarray(inputs, dtype=np.float64)
+        ctrnn_step(
+            self.genome,
+            lo.inputs,
+            lo.hidden,
+            lo.outputs,
+            self.rate,
+            self.y,
+            self.z,
+            self.o,
+            x,
+            self.jbot_compat,
+        )
+        return self.o.copy()

@@ -1,0 +1,73 @@
+"""Post-evaluation (paper §4): the best genome of each run over N samples of every environment configuration."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from hevo.config import ConfigError, NodeConfig
+from hevo.evaluate import evaluate, posteval_samples
+from hevo.evolve import atomic_write, load_run
+
+
+@dataclass
+class RunScore:
+    run: int
+    generation: int
+    solve_rate: float
+    fitness_mean: float
+    fitness_sd: float
+    per_config_solve_rate: list[float]
+
+
+def load_node_dir(out: Path) -> NodeConfig:
+    meta = out / "node.json"
+    if not meta.exists():
+        raise ConfigError(f"{out}: no node.json here; expected the --out directory of `hevo evolve`")
+    try:
+        return NodeConfig.model_validate(json.loads(meta.read_text())["config"])
+    except (ValueError, KeyError) as exc:
+        raise ConfigError(f"{meta}: unreadable ({exc})") from None
+
+
+def posteval(out: Path, samples: int | None = None) -> dict:
+    """Score every finished-or-not run in `out`; write OUT/posteval.json and return the same object."""
+    node = load_node_dir(out)
+    task = node.make_task()
+    per_config = samples if samples is not None else node.posteval.samples
+    runs = sorted(int(p.name[4:]) for p in out.glob("run-[0-9][0-9]") if (p / "checkpoint.npz").exists())
+    if not runs:
+        raise ConfigError(f"{out}: no run has finished a generation yet; run `hevo evolve` first")
+    batch = posteval_samples(node, task, per_config)
+    states = [load_run(out, r) for r in runs]
+    genomes = np.stack([s.best_genome for s in states])
+    ev = evaluate(node, task, genomes, batch)
+    scores = []
+    for i, (r, s) in enumerate(zip(runs, states, strict=True)):
+        per_cfg = [float(ev.solved[i, batch.cfg == c].mean()) for c in range(task.n_configs)]
+        scores.append(
+            RunScore(
+                run=r,
+                generation=s.generation,
+                solve_rate=float(ev.solved[i].mean()),
+                fitness_mean=float(ev.fitness[i].mean()),
+                fitness_sd=float(ev.fitness[i].std()),
+                per_config_solve_rate=per_cfg,
+            )
+        )
+    best = max(scores, key=lambda s: (s.solve_rate, s.fitness_mean))
+    result = {
+        "node": node.name,
+        "task": node.task,
+        "samples_per_config": per_config,
+        "configs": task.n_configs,
+        "runs": [asdict(s) for s in scores],
+        "best_run": best.run,
+        "best_solve_rate": best.solve_rate,
+        "mean_solve_rate": float(np.mean([s.solve_rate for s in scores])),
+    }
+    atomic_write(out / "posteval.json", (json.dumps(result, indent=2) + "\n").encode())
+    return result

@@ -1,0 +1,421 @@
+"""The batched simulator: whole episodes of e-pucks driven by CTRNNs, one compiled call, parallel over episodes.
+
+Step order as JBotEvolver ran it (REFERENCE.md §2): sensors -> controller -> actuators -> move -> collisions ->
+fitness bookkeeping.  The robot moves with the wheel speeds set in the *previous* step (one step of actuation
+latency).  Each episode draws its noise from its own generator seeded by its sample, so results do not
+depend on the number of threads, and every genome meets the same noise on the same sample (common random
+numbers).
+"""
+
+from __future__ import annotations
+
+from dataclasses import astuple, dataclass
+
+import numba as nb
+import numpy as np
+
+from hevo.ctrnn import ctrnn_reset, ctrnn_step
+from hevo.sim.geometry import GRID_CELL, grid_cell, push_out, ray_rect
+from hevo.sim.jitopts import FASTMATH
+from hevo.sim.rng import normal
+from hevo.sim.tables import default_ir_table, ir_raw, raw_to_input
+from hevo.sim.world import (
+    AXLE,
+    COLLIDED,
+    DT,
+    IR_ANGLES_DEG,
+    IR_RANGE,
+    MAX_SPEED,
+    REACHED_GOAL,
+    REGION_GOAL,
+    REGION_WRONG,
+    ROBOT_RADIUS,
+    SENSORS,
+    TIME_EXPIRED,
+    WRONG_WAY,
+    SampleBatch,
+)
+
+N_SENSORS = len(SENSORS)
+N_RAYS = 7
+IR_ANGLES_DEG_ARR = np.array(IR_ANGLES_DEG)
+
+
+@dataclass(frozen=True)
+class SimParams:
+    """Physical and sensor-model settings; the defaults are the paper's (REFERENCE.md §2)."""
+
+    wheel_noise: float = 0.05  # sd of the multiplicative wheel-speed noise
+    max_speed: float = MAX_SPEED  # m/s
+    ir_noise: bool = True  # N(0,1) * floor(std) on each ray's raw value
+    ir_opening_deg: float = 70.0
+    ir_range: float = IR_RANGE
+    ir_min_cos: float = float(np.cos(np.radians(45.0)))  # incidence cut-off
+    light_range: float = 0.3  # m: reading = 1 - d / range inside the cone
+    light_cone_deg: float = 22.5  # half-angle
+    light_threshold: float = 0.1
+    light_band: float = 0.1  # a light flashes while |y_robot - y_light| < band
+    light_latch: int = 15  # steps a detected flash keeps its sensor at 1
+    light_ir_boost: float = 0.35  # a sensed light raises a lateral IR: r + (1 - r) * boost
+    light_ir_crossed: bool = True  # JBotEvolver raises the *opposite* side's IR
+    near_range: float = 0.15  # m
+    end_on_collision: bool = True
+    jbot_compat: bool = True  # CTRNN output-accumulation quirk (hevo.ctrnn)
+
+    def to_array(self) -> np.ndarray:
+        return np.array([float(v) for v in astuple(self)], dtype=np.float64)
+
+
+(
+    P_WHEEL_NOISE,
+    P_MAX_SPEED,
+    P_IR_NOISE,
+    P_IR_OPENING,
+    P_IR_RANGE,
+    P_IR_MIN_COS,
+    P_LIGHT_RANGE,
+    P_LIGHT_CONE,
+    P_LIGHT_THRESHOLD,
+    P_LIGHT_BAND,
+    P_LIGHT_LATCH,
+    P_LIGHT_BOOST,
+    P_LIGHT_CROSSED,
+    P_NEAR_RANGE,
+    P_END_ON_COLLISION,
+    P_JBOT,
+) = range(16)
+
+
+@dataclass
+class Outcomes:
+    """Per episode: cycles used, how it ended, final and closest distance to the goal, collisions."""
+
+    steps: np.ndarray
+    status: np.ndarray
+    final_dist: np.ndarray
+    min_dist: np.ndarray
+    collisions: np.ndarray
+    sample: np.ndarray  # sample index of each episode
+    genome: np.ndarray  # genome index of each episode
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def _region(geom, shape, outside, start, labels, s, x, y):
+    i = int(np.floor((x - geom[s, 0]) / geom[s, 2]))
+    j = int(np.floor((y - geom[s, 1]) / geom[s, 3]))
+    if i < 0 or j < 0 or i >= shape[s, 0] or j >= shape[s, 1]:
+        return outside[s]
+    return labels[start[s] + j * shape[s, 0] + i]
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _ir_sensors(
+    s, x, y, cos_t, sin_t, rects, cand_lo, cand_hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
+    dist_cm, avg, ref, std, row_of, offsets, p, rng, spare, vals, near, out,
+):  # fmt: skip
+    """The four IR readings: per ray the nearest valid hit, mapped through the sensor's row; mean of top 4."""
+    ir_range = p[P_IR_RANGE]
+    min_cos = p[P_IR_MIN_COS]
+    noise = p[P_IR_NOISE] != 0.0
+    for k in range(4):
+        # sensor origin on the body edge
+        sc = cos_t * sens_cos[k] - sin_t * sens_sin[k]
+        ss = sin_t * sens_cos[k] + cos_t * sens_sin[k]
+        ox = x + ROBOT_RADIUS * sc
+        oy = y + ROBOT_RADIUS * ss
+        row = row_of[s, k]
+        gain = 1.0 + offsets[s, k]
+        # narrow phase: only rectangles within reach of this sensor's origin
+        n_near = 0
+        for c in range(cand_lo, cand_hi):
+            q = items[c]
+            ex = max(rects[q, 0] - ox, 0.0, ox - rects[q, 2])
+            ey = max(rects[q, 1] - oy, 0.0, oy - rects[q, 3])
+            if ex * ex + ey * ey <= ir_range * ir_range:
+                near[n_near] = q
+                n_near += 1
+        for r in range(N_RAYS):
+            dx = sc * ray_cos[r] - ss * ray_sin[r]
+            dy = ss * ray_cos[r] + sc * ray_sin[r]
+            best = 1e300
+            for c in range(n_near):
+                q = near[c]
+                t = ray_rect(ox, oy, dx, dy, ir_range, rects[q, 0], rects[q, 1], rects[q, 2], rects[q, 3], min_cos)
+                if t >= 0.0 and t < best:
+                    best = t
+            if best > ir_range:
+                vals[r] = 0.0
+                continue
+            d = best * 100.0
+            z = normal(rng, spare) if noise else 0.0
+            raw = ir_raw(dist_cm, ref[row], std[row], d, z)
+            vals[r] = raw_to_input(dist_cm, avg, raw * gain)
+        # mean of the 4 highest of 7: insertion sort descending
+        for i in range(1, N_RAYS):
+            v = vals[i]
+            j = i - 1
+            while j >= 0 and vals[j] < v:
+                vals[j + 1] = vals[j]
+                j -= 1
+            vals[j + 1] = v
+        out[k] = 0.25 * (vals[0] + vals[1] + vals[2] + vals[3])
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, parallel=True)
+def run_kernel(
+    genomes, ep_genome, ep_sample, layout, inp_idx, steps,
+    rects, grid_origin, grid_shape, grid_base, cell_start, items,
+    start, goal, region_geom, region_shape, region_outside, region_start, region_labels,
+    lights, light_start, teammate, ir_rows, ir_offsets, seeds,
+    dist_cm, avg, ref, std, p,
+    out_steps, out_status, out_final, out_min, out_coll, traj, sens_log,
+):  # fmt: skip
+    """Run every episode e = (genome ep_genome[e], sample ep_sample[e]) to its end.
+
+    `traj` (E_rec, steps, 3) and `sens_log` (E_rec, steps, N_SENSORS) record the first E_rec episodes.
+    """
+    n_in, n_hid, n_out = layout[0], layout[1], layout[2]
+    jbot = p[P_JBOT] != 0.0
+    half = np.radians(p[P_IR_OPENING]) / 2.0
+    ray_cos = np.empty(N_RAYS)
+    ray_sin = np.empty(N_RAYS)
+    for r in range(N_RAYS):
+        a = -half + r * (2.0 * half / (N_RAYS - 1))
+        ray_cos[r] = np.cos(a)
+        ray_sin[r] = np.sin(a)
+    sens_cos = np.empty(4)
+    sens_sin = np.empty(4)
+    for k in range(4):
+        a = np.radians(IR_ANGLES_DEG_ARR[k])
+        sens_cos[k] = np.cos(a)
+        sens_sin[k] = np.sin(a)
+    cone_cos = np.cos(np.radians(p[P_LIGHT_CONE]))
+    latch_steps = int(p[P_LIGHT_LATCH])
+    max_speed = p[P_MAX_SPEED]
+    wheel_noise = p[P_WHEEL_NOISE]
+    end_on_coll = p[P_END_ON_COLLISION] != 0.0
+    n_rec = traj.shape[0]
+    max_cand = 1
+    for c in range(cell_start.shape[0] - 1):
+        max_cand = max(max_cand, cell_start[c + 1] - cell_start[c])
+
+    for e in nb.prange(ep_genome.shape[0]):
+        g = genomes[ep_genome[e]]
+        s = ep_sample[e]
+        rng = np.empty(1, dtype=np.uint64)
+        rng[0] = seeds[s]
+        spare = np.zeros(2)
+        rate = np.empty(n_hid)
+        hy = np.empty(n_hid)
+        hz = np.empty(n_hid)
+        o = np.empty(n_out)
+        x_in = np.empty(n_in)
+        sv = np.zeros(N_SENSORS)
+        vals = np.empty(N_RAYS)
+        ir = np.empty(4)
+        near_buf = np.empty(max_cand, dtype=np.int64)
+        ctrnn_reset(g, n_in, n_hid, n_out, rate, hy, hz, o)
+
+        l0 = light_start[s]
+        n_l = light_start[s + 1] - l0
+        light_state = np.zeros(max(n_l, 1), dtype=np.int64)  # 0 dark, 1 flashing, 2 spent
+        light_used = np.zeros(max(n_l, 1), dtype=np.bool_)
+        latch = np.zeros(2, dtype=np.int64)
+        near_seen = False
+        near_lost = False
+        tx = teammate[s, 0]
+        ty = teammate[s, 1]
+
+        x = start[s, 0]
+        y = start[s, 1]
+        th = start[s, 2]
+        vl_prev = 0.0
+        vr_prev = 0.0
+        gx = goal[s, 0]
+        gy = goal[s, 1]
+        dmin = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
+        status = TIME_EXPIRED
+        n_coll = 0
+        t_used = steps
+        for t in range(steps):
+            cos_t = np.cos(th)
+            sin_t = np.sin(th)
+            # --- sensors ---
+            c = grid_cell(grid_origin, grid_shape, grid_base, s, x, y, GRID_CELL)
+            lo = 0
+            hi = 0
+            if c >= 0:
+                lo = cell_start[c]
+                hi = cell_start[c + 1]
+            _ir_sensors(
+                s, x, y, cos_t, sin_t, rects, lo, hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
+                dist_cm, avg, ref, std, ir_rows, ir_offsets, p, rng, spare, vals, near_buf, ir,
+            )  # fmt: skip
+            # light flashes: side 0 = left (+90 deg), side 1 = right (-90 deg)
+            sensed0 = False
+            sensed1 = False
+            for li in range(n_l):
+                lx = lights[l0 + li, 0]
+                ly = lights[l0 + li, 1]
+                inband = abs(y - ly) < p[P_LIGHT_BAND]
+                if light_state[li] == 0 and inband:
+                    light_state[li] = 1
+                elif light_state[li] == 1 and not inband:
+                    light_state[li] = 2
+                if light_state[li] != 1:
+                    continue
+                dx = lx - x
+                dy = ly - y
+                d = np.sqrt(dx * dx + dy * dy)
+                reading = 1.0 - d / p[P_LIGHT_RANGE]
+                if reading <= p[P_LIGHT_THRESHOLD] or d <= 0.0:
+                    continue
+                # cos of the angle between the light and each lateral direction (left = +90 deg)
+                c_left = (dx * -sin_t + dy * cos_t) / d
+                for side in range(2):
+                    cc = c_left if side == 0 else -c_left
+                    if cc >= cone_cos:
+                        if side == 0:
+                            sensed0 = True
+                        else:
+                            sensed1 = True
+                        if not light_used[li]:
+                            light_used[li] = True
+                            latch[side] = latch_steps
+            crossed = p[P_LIGHT_CROSSED] != 0.0
+            # IR index 2 = left lateral, 1 = right lateral
+            if sensed0:
+                k = 1 if crossed else 2
+                ir[k] = min(1.0, (ir[k] + (1.0 - ir[k]) * p[P_LIGHT_BOOST]) * (1.0 + 0.1 * normal(rng, spare)))
+            if sensed1:
+                k = 2 if crossed else 1
+                ir[k] = min(1.0, (ir[k] + (1.0 - ir[k]) * p[P_LIGHT_BOOST]) * (1.0 + 0.1 * normal(rng, spare)))
+            for k in range(4):
+                sv[k] = ir[k]
+            for side in range(2):
+                sv[4 + side] = 1.0 if latch[side] > 0 else 0.0
+                if latch[side] > 0:
+                    latch[side] -= 1
+            near = 0.0
+            if not np.isnan(tx) and not near_lost:
+                if (x - tx) ** 2 + (y - ty) ** 2 <= p[P_NEAR_RANGE] ** 2:
+                    near = 1.0
+                    near_seen = True
+                elif near_seen:
+                    near_lost = True
+            sv[6] = near
+            if t < traj.shape[1] and e < n_rec:
+                for k in range(N_SENSORS):
+                    sens_log[e, t, k] = sv[k]
+            # --- controller ---
+            for j in range(n_in):
+                x_in[j] = sv[inp_idx[j]]
+            ctrnn_step(g, n_in, n_hid, n_out, rate, hy, hz, o, x_in, jbot)
+            # --- actuators: move with the previous step's speeds ---
+            vl = vl_prev * (1.0 + wheel_noise * normal(rng, spare))
+            vr = vr_prev * (1.0 + wheel_noise * normal(rng, spare))
+            vl = min(max(vl, -max_speed), max_speed)
+            vr = min(max(vr, -max_speed), max_speed)
+            vl_prev = (o[0] - 0.5) * 2.0 * max_speed
+            vr_prev = (o[1] - 0.5) * 2.0 * max_speed
+            v = 0.5 * (vl + vr)
+            x += DT * v * cos_t
+            y += DT * v * sin_t
+            th += DT * (vr - vl) / AXLE
+            # --- collisions ---
+            touched = False
+            c = grid_cell(grid_origin, grid_shape, grid_base, s, x, y, GRID_CELL)
+            if c >= 0:
+                for ci in range(cell_start[c], cell_start[c + 1]):
+                    q = items[ci]
+                    x, y, hit = push_out(x, y, ROBOT_RADIUS, rects[q, 0], rects[q, 1], rects[q, 2], rects[q, 3])
+                    touched = touched or hit
+            if e < n_rec:
+                traj[e, t, 0] = x
+                traj[e, t, 1] = y
+                traj[e, t, 2] = th
+            # --- fitness bookkeeping ---
+            d = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
+            dmin = min(dmin, d)
+            if touched:
+                n_coll += 1
+                if end_on_coll:
+                    status = COLLIDED
+                    t_used = t + 1
+                    break
+            lab = _region(region_geom, region_shape, region_outside, region_start, region_labels, s, x, y)
+            if lab == REGION_GOAL:
+                status = REACHED_GOAL
+                t_used = t + 1
+                break
+            if lab == REGION_WRONG:
+                status = WRONG_WAY
+                t_used = t + 1
+                break
+        if e < n_rec:
+            for t in range(t_used, traj.shape[1]):
+                traj[e, t, 0] = np.nan
+        out_steps[e] = t_used
+        out_status[e] = status
+        out_final[e] = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
+        out_min[e] = dmin
+        out_coll[e] = n_coll
+
+
+@dataclass
+class Recording:
+    """Poses (E_rec, T, 3; NaN after the end) and sensor values (E_rec, T, 7) of the first episodes."""
+
+    poses: np.ndarray
+    sensors: np.ndarray
+
+
+def simulate(
+    genomes: np.ndarray,
+    batch: SampleBatch,
+    *,
+    inputs: list[int] | np.ndarray,
+    hidden: int,
+    steps: int,
+    params: SimParams = SimParams(),
+    pairs: tuple[np.ndarray, np.ndarray] | None = None,
+    record: int = 0,
+) -> tuple[Outcomes, Recording | None]:
+    """Evaluate every genome on every sample (or on the given (genome, sample) pairs).
+
+    Returns per-episode outcomes in genome-major order (episode = g * S + s) for the full cross product.
+    """
+    genomes = np.ascontiguousarray(np.atleast_2d(genomes), dtype=np.float64)
+    inp = np.asarray(inputs, dtype=np.int64)
+    layout = np.array([len(inp), hidden, 2], dtype=np.int64)
+    n_s = batch.size
+    if pairs is None:
+        ep_g = np.repeat(np.arange(genomes.shape[0], dtype=np.int64), n_s)
+        ep_s = np.tile(np.arange(n_s, dtype=np.int64), genomes.shape[0])
+    else:
+        ep_g, ep_s = (np.asarray(a, dtype=np.int64) for a in pairs)
+    n_e = ep_g.shape[0]
+    tab = default_ir_table()
+    grid = batch.grid()
+    out = Outcomes(
+        steps=np.zeros(n_e, dtype=np.int64),
+        status=np.zeros(n_e, dtype=np.int64),
+        final_dist=np.zeros(n_e),
+        min_dist=np.zeros(n_e),
+        collisions=np.zeros(n_e, dtype=np.int64),
+        sample=ep_s,
+        genome=ep_g,
+    )
+    n_rec = min(record, n_e)
+    traj = np.zeros((n_rec, steps if n_rec else 0, 3))
+    sens = np.zeros((n_rec, steps if n_rec else 0, N_SENSORS))
+    run_kernel(
+        genomes, ep_g, ep_s, layout, inp, steps,
+        batch.rects, grid.origin, grid.shape, grid.cell_base, grid.cell_start, grid.items,
+        batch.start, batch.goal, batch.region_geom, batch.region_shape, batch.region_outside,
+        batch.region_start, batch.region_labels, batch.lights, batch.light_start, batch.teammate,
+        batch.ir_rows, batch.ir_offsets, batch.seeds,
+        tab.distances_cm, tab.avg, tab.ref, tab.std, params.to_array(),
+        out.steps, out.status, out.final_dist, out.min_dist, out.collisions, traj, sens,
+    )  # fmt: skip
+    return out, (Recording(traj, sens) if n_rec else None)

@@ -1,0 +1,141 @@
+"""What one batch of samples looks like to the kernel: arenas, start poses, goals, lights, teammates, and the
+per-sample sensor personality (reference rows, offsets) and noise seed.
+
+Tasks (`hevo.tasks`) build these; the kernel (`hevo.sim.kernel`) only reads them.  All arrays are plain numpy
+so a batch can be saved, inspected and fed to any executor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from hevo.sim.geometry import Grid, build_grid
+
+# Robot constants (REFERENCE.md §1, §2)
+ROBOT_RADIUS = 0.0375
+AXLE = 0.053
+DT = 0.1
+MAX_SPEED = 0.10
+IR_RANGE = 0.14
+
+# Sensors the kernel computes every step, in this order; node configs name them.
+SENSORS = (
+    "ir_front_right",  # IR0, -17 deg
+    "ir_right",  # IR2, -90 deg
+    "ir_left",  # IR5, +90 deg
+    "ir_front_left",  # IR7, +17 deg
+    "light_left",  # ambient of the +90 deg IR, flash detector
+    "light_right",  # ambient of the -90 deg IR, flash detector
+    "near_robot",  # teammate within range
+)
+IR_ANGLES_DEG = (-17.0, -90.0, 90.0, 17.0)
+ACTUATORS = ("wheel_left", "wheel_right")
+
+# Region labels: what entering a region means for the sample.
+REGION_NEUTRAL, REGION_GOAL, REGION_WRONG = 0, 1, 2
+
+# Episode outcome status
+TIME_EXPIRED, REACHED_GOAL, COLLIDED, WRONG_WAY = 0, 1, 2, 3
+
+
+@dataclass
+class SampleBatch:
+    """S samples.  Rectangles and region labels are CSR-packed; `cfg` is each sample's configuration index."""
+
+    rects: np.ndarray  # (N, 4) x0, y0, x1, y1
+    rect_start: np.ndarray  # (S+1,)
+    start: np.ndarray  # (S, 3) x, y, heading
+    goal: np.ndarray  # (S, 2) point the fitness measures distance to
+    goal_dist: np.ndarray  # (S,) D of the fitness functions
+    region_geom: np.ndarray  # (S, 4) x0, y0, cell width, cell height
+    region_shape: np.ndarray  # (S, 2) nx, ny
+    region_outside: np.ndarray  # (S,) label outside the map
+    region_start: np.ndarray  # (S,) offset of the sample's labels (row-major, y then x)
+    region_labels: np.ndarray  # (M,) int8
+    lights: np.ndarray  # (L, 2) positions of the lights active in each sample
+    light_start: np.ndarray  # (S+1,)
+    teammate: np.ndarray  # (S, 2), NaN when there is none
+    ir_rows: np.ndarray  # (S, 4) reference row of each IR sensor
+    ir_offsets: np.ndarray  # (S, 4) per-sensor gain offset
+    seeds: np.ndarray  # (S,) uint64 noise seed
+    cfg: np.ndarray  # (S,) environment configuration index
+
+    @property
+    def size(self) -> int:
+        return self.start.shape[0]
+
+    def grid(self) -> Grid:
+        return build_grid(self.rects, self.rect_start, pad=ROBOT_RADIUS + IR_RANGE + 1e-6)
+
+
+class SampleBuilder:
+    """Accumulates samples one at a time (tasks use it), then packs them into a SampleBatch."""
+
+    def __init__(self) -> None:
+        self._rows: list[dict] = []
+
+    def add(
+        self,
+        *,
+        rects: np.ndarray,
+        start: tuple[float, float, float],
+        goal: tuple[float, float],
+        goal_dist: float,
+        region_geom: tuple[float, float, float, float],
+        region_labels: np.ndarray,
+        region_outside: int,
+        lights: np.ndarray | None = None,
+        teammate: tuple[float, float] | None = None,
+        ir_rows: np.ndarray,
+        ir_offsets: np.ndarray,
+        seed: int,
+        cfg: int,
+    ) -> None:
+        row = dict(locals())
+        del row["self"]
+        self._rows.append(row)
+
+    def build(self) -> SampleBatch:
+        rows = self._rows
+        s = len(rows)
+        rect_start = np.zeros(s + 1, dtype=np.int64)
+        light_start = np.zeros(s + 1, dtype=np.int64)
+        region_start = np.zeros(s, dtype=np.int64)
+        total = 0
+        for i, r in enumerate(rows):
+            rect_start[i + 1] = rect_start[i] + len(r["rects"])
+            n_l = 0 if r["lights"] is None else len(r["lights"])
+            light_start[i + 1] = light_start[i] + n_l
+            region_start[i] = total
+            total += r["region_labels"].size
+        lights = [r["lights"] for r in rows if r["lights"] is not None and len(r["lights"])]
+        return SampleBatch(
+            rects=np.concatenate([np.asarray(r["rects"], dtype=np.float64).reshape(-1, 4) for r in rows]),
+            rect_start=rect_start,
+            start=np.array([r["start"] for r in rows], dtype=np.float64),
+            goal=np.array([r["goal"] for r in rows], dtype=np.float64),
+            goal_dist=np.array([r["goal_dist"] for r in rows], dtype=np.float64),
+            region_geom=np.array([r["region_geom"] for r in rows], dtype=np.float64),
+            region_shape=np.array([r["region_labels"].shape[::-1] for r in rows], dtype=np.int64),
+            region_outside=np.array([r["region_outside"] for r in rows], dtype=np.int8),
+            region_start=region_start,
+            region_labels=np.concatenate([r["region_labels"].ravel() for r in rows]).astype(np.int8),
+            lights=np.concatenate(lights).astype(np.float64) if lights else np.zeros((0, 2)),
+            light_start=light_start,
+            teammate=np.array(
+                [(np.nan, np.nan) if r["teammate"] is None else r["teammate"] for r in rows], dtype=np.float64
+            ),
+            ir_rows=np.array([r["ir_rows"] for r in rows], dtype=np.int64),
+            ir_offsets=np.array([r["ir_offsets"] for r in rows], dtype=np.float64),
+            seeds=np.array([r["seed"] for r in rows], dtype=np.uint64),
+            cfg=np.array([r["cfg"] for r in rows], dtype=np.int64),
+        )
+
+
+def sensor_personality(rng: np.random.Generator, n_rows: int, offset: float = 0.05) -> tuple[np.ndarray, np.ndarray]:
+    """Per sample: each IR sensor takes a random reference row and a gain offset U(0, offset) of random sign."""
+    rows = rng.integers(0, n_rows, size=4)
+    offs = rng.uniform(0.0, offset, size=4) * rng.choice([-1.0, 1.0], size=4)
+    return rows, offs

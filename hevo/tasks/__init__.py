@@ -1,0 +1,169 @@
+"""Tasks: an environment (how samples are randomised), a fitness function, and a *solved* predicate.
+
+Each task has environment *configurations* (a maze path, a light combination ...): training sample k uses
+configuration k mod n, and post-evaluation runs N samples of every configuration (paper §4).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Annotated, ClassVar
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from hevo.sim.kernel import Outcomes, SimParams
+from hevo.sim.tables import default_ir_table
+from hevo.sim.world import REACHED_GOAL, SampleBatch, SampleBuilder
+from hevo.tasks.fitness import f_exit_room, f_maze
+from hevo.tasks.maze import add_maze_sample, maze_configs
+from hevo.tasks.room import add_room_sample
+
+
+class Options(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+class Task:
+    """Base: subclasses set `name`, `Opts`, `default_steps` and build samples."""
+
+    name: ClassVar[str]
+    Opts: ClassVar[type[Options]]
+    default_steps: ClassVar[int]
+    end_on_collision: ClassVar[bool] = True
+
+    def __init__(self, options: Options | None = None):
+        self.opts = options if options is not None else self.Opts()
+
+    @property
+    def n_configs(self) -> int:
+        return 1
+
+    def sim_params(self) -> SimParams:
+        return SimParams(end_on_collision=getattr(self.opts, "end_on_collision", self.end_on_collision))
+
+    def samples(self, seeds: Sequence[np.random.SeedSequence], cfgs: Sequence[int]) -> SampleBatch:
+        b = SampleBuilder()
+        n_rows = default_ir_table().ref.shape[0]
+        for ss, cfg in zip(seeds, cfgs, strict=True):
+            self._add(b, np.random.default_rng(ss), int(cfg), n_rows)
+        return b.build()
+
+    def _add(self, b: SampleBuilder, rng: np.random.Generator, cfg: int, n_rows: int) -> None:
+        raise NotImplementedError
+
+    def fitness(self, out: Outcomes, batch: SampleBatch, max_steps: int) -> np.ndarray:
+        raise NotImplementedError
+
+    def solved(self, out: Outcomes) -> np.ndarray:
+        return out.status == REACHED_GOAL
+
+
+class MazeOpts(Options):
+    mazes: list[str]
+    end_on_collision: bool = True
+
+
+class MazeTask(Task):
+    """f_maze in JBotEvolver maze files; the sample ends on collision, wrong path or destination."""
+
+    mirror: ClassVar[bool] = False
+    off_path_is_wrong: ClassVar[bool] = True
+    default_mazes: ClassVar[tuple[str, ...]]
+
+    def __init__(self, options: Options | None = None):
+        super().__init__(options)
+        self.configs = maze_configs(self.opts.mazes, mirror=self.mirror)
+
+    @property
+    def n_configs(self) -> int:
+        return len(self.configs)
+
+    def _add(self, b, rng, cfg, n_rows):
+        add_maze_sample(b, self.configs[cfg], rng, cfg=cfg, n_ir_rows=n_rows, off_path_is_wrong=self.off_path_is_wrong)
+
+    def fitness(self, out, batch, max_steps):
+        return f_maze(out, batch.goal_dist[out.sample], max_steps)
+
+
+def _maze_opts(defaults: Sequence[str]) -> type[MazeOpts]:
+    class Opts(MazeOpts):
+        mazes: list[str] = Field(default_factory=lambda: list(defaults), min_length=1)
+
+    return Opts
+
+
+class SolveMaze(MazeTask):
+    """The double T-maze with its two rows of flashing lights (paper §5.2.2, Fig. 3)."""
+
+    name = "solve-maze"
+    Opts = _maze_opts(["tmaze0"])
+    default_steps = 1000
+
+
+LEFT_TURN_MAZES = [f"leftturn{i}" for i in range(10)]
+
+
+class TurnLeft(MazeTask):
+    """Ten small mazes whose paths turn left, some with hard starting poses (paper §5.2.2)."""
+
+    name = "turn-left"
+    Opts = _maze_opts(LEFT_TURN_MAZES)
+    default_steps = 300
+
+
+class TurnRight(MazeTask):
+    """The mirror images of the Turn Left mazes."""
+
+    name = "turn-right"
+    Opts = _maze_opts(LEFT_TURN_MAZES)
+    default_steps = 300
+    mirror = True
+
+
+class FollowWall(MazeTask):
+    """Four corridors of different widths; side alcoves are not wrong paths, only leaving the maze is."""
+
+    name = "follow-wall"
+    Opts = _maze_opts([f"corridor{i}" for i in range(4)])
+    default_steps = 400
+    off_path_is_wrong = False
+
+
+Range = Annotated[list[float], Field(min_length=2, max_length=2)]
+
+
+class ExitRoomOpts(Options):
+    side: Range = [1.0, 1.2]
+    box_side: Range = [0.05, 0.2]
+    exit_width: float = Field(0.2, gt=0.08)
+    three_boxes_above: float = 1.1
+    end_on_collision: bool = False
+
+
+class ExitRoom(Task):
+    """Find the narrow exit of a room with boxes (paper §5.2.1), f_exit_room."""
+
+    name = "exit-room"
+    Opts = ExitRoomOpts
+    default_steps = 1000
+    end_on_collision = False
+
+    def _add(self, b, rng, cfg, n_rows):
+        o = self.opts
+        add_room_sample(
+            b,
+            rng,
+            cfg=cfg,
+            n_ir_rows=n_rows,
+            side=tuple(o.side),
+            box_side=tuple(o.box_side),
+            exit_width=o.exit_width,
+            three_boxes_above=o.three_boxes_above,
+        )
+
+    def fitness(self, out, batch, max_steps):
+        return f_exit_room(out, batch.goal_dist[out.sample], max_steps)
+
+
+TASKS: dict[str, type[Task]] = {t.name: t for t in (SolveMaze, TurnLeft, TurnRight, FollowWall, ExitRoom)}

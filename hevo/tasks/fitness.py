@@ -1,0 +1,34 @@
+"""The paper's fitness functions, computed from episode outcomes (vectorised over episodes).
+
+C is the maximum number of control cycles, c the cycles used, D the sample's reference distance
+(`SampleBatch.goal_dist`) and d a distance to the goal point.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hevo.sim.kernel import Outcomes
+from hevo.sim.world import COLLIDED, REACHED_GOAL, WRONG_WAY
+
+
+def f_maze(out: Outcomes, goal_dist: np.ndarray, max_steps: int) -> np.ndarray:
+    """Paper §5.2.2: 1 + (C-c)/C at the destination; (D-d)/(3D) after a collision or a wrong path, d being the
+    final distance to the destination; 0 when time expired."""
+    c = out.steps
+    big_c = float(max_steps)
+    reached = 1.0 + (big_c - c) / big_c
+    failed = (goal_dist - out.final_dist) / (3.0 * goal_dist)
+    return np.where(
+        out.status == REACHED_GOAL,
+        reached,
+        np.where((out.status == COLLIDED) | (out.status == WRONG_WAY), failed, 0.0),
+    )
+
+
+def f_exit_room(out: Outcomes, goal_dist: np.ndarray, max_steps: int) -> np.ndarray:
+    """Paper §5.2.1: 5 + (C-c)/C if the exit was found, else (D-d)/D with d the closest the robot came to the
+    exit and D the distance from the room's centre to the exit."""
+    big_c = float(max_steps)
+    found = 5.0 + (big_c - out.steps) / big_c
+    return np.where(out.status == REACHED_GOAL, found, (goal_dist - out.min_dist) / goal_dist)

@@ -1,0 +1,203 @@
+"""JBotEvolver maze files and the maze tasks built on them (REFERENCE.md §5, paper §5.2.2).
+
+A maze file lists cells (`W;x;y;top;right;bottom;left`, in cell units, 1 = wall), the cell path of each sample
+(`S;i;j;...`, indices into the W lines) and lights (`L;x;y;samples...`, in cell units).  Format:
+docs/mazes.md.  Cells are 0.3 m (+-0.01 m per sample), walls 0.1 m thick on the cell boundaries.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from hevo.sim.world import REGION_GOAL, REGION_NEUTRAL, REGION_WRONG, SampleBuilder, sensor_personality
+
+CELL = 0.3
+CELL_JITTER = 0.01
+WALL = 0.1
+START_JITTER = 0.05
+HEADING_JITTER_DEG = 20.0
+
+
+class MazeFileError(ValueError):
+    pass
+
+
+@dataclass(frozen=True)
+class Maze:
+    """A parsed maze file, in cell units."""
+
+    name: str
+    cells: np.ndarray  # (n, 2) int: x, y
+    walls: np.ndarray  # (n, 4) bool: top, right, bottom, left
+    paths: tuple[tuple[int, ...], ...]
+    lights: tuple[tuple[float, float, frozenset[int]], ...]
+
+    def mirrored(self) -> Maze:
+        """Left-right mirror image: x -> -x, left and right walls swapped (Turn Right from Turn Left)."""
+        return Maze(
+            name=self.name + "-mirror",
+            cells=self.cells * np.array([-1, 1]),
+            walls=self.walls[:, [0, 3, 2, 1]],
+            paths=self.paths,
+            lights=tuple((-x, y, s) for x, y, s in self.lights),
+        )
+
+    def wall_segments(self) -> np.ndarray:
+        """Merged wall segments in cell units: rows (x0, y0, x1, y1), horizontal or vertical.
+
+        Collinear walls of neighbouring cells are merged so that no ray meets an internal end face.
+        """
+        horiz: dict[float, list[tuple[float, float]]] = defaultdict(list)
+        vert: dict[float, list[tuple[float, float]]] = defaultdict(list)
+        for (cx, cy), (top, right, bottom, left) in zip(self.cells, self.walls, strict=True):
+            if top:
+                horiz[cy + 0.5].append((cx - 0.5, cx + 0.5))
+            if bottom:
+                horiz[cy - 0.5].append((cx - 0.5, cx + 0.5))
+            if right:
+                vert[cx + 0.5].append((cy - 0.5, cy + 0.5))
+            if left:
+                vert[cx - 0.5].append((cy - 0.5, cy + 0.5))
+        segs = []
+        for y, spans in horiz.items():
+            for a, b in _union(spans):
+                segs.append((a, y, b, y))
+        for x, spans in vert.items():
+            for a, b in _union(spans):
+                segs.append((x, a, x, b))
+        return np.array(sorted(segs), dtype=np.float64).reshape(-1, 4)
+
+
+def _union(spans: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    out: list[list[float]] = []
+    for a, b in sorted(spans):
+        if out and a <= out[-1][1] + 1e-9:
+            out[-1][1] = max(out[-1][1], b)
+        else:
+            out.append([a, b])
+    return [(a, b) for a, b in out]
+
+
+def maze_path(name: str) -> Path:
+    """A shipped maze (`tmaze0`) or a file path."""
+    p = Path(name)
+    if p.suffix == ".txt" and p.exists():
+        return p
+    shipped = resources.files("hevo.data").joinpath("mazes", f"{name}.txt")
+    if shipped.is_file():
+        return Path(str(shipped))
+    raise MazeFileError(f"no maze named {name!r} (shipped mazes: {', '.join(shipped_mazes())})")
+
+
+def shipped_mazes() -> list[str]:
+    d = resources.files("hevo.data").joinpath("mazes")
+    return sorted(p.name[:-4] for p in d.iterdir() if p.name.endswith(".txt"))
+
+
+def load_maze(name: str) -> Maze:
+    path = maze_path(name)
+    cells, walls, paths, lights = [], [], [], []
+    for lineno, line in enumerate(path.read_text().splitlines(), 1):
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        kind, *f = line.split(";")
+        try:
+            if kind == "W":
+                if len(f) != 6:
+                    raise ValueError("expected W;x;y;top;right;bottom;left")
+                cells.append((int(f[0]), int(f[1])))
+                walls.append(tuple(int(v) != 0 for v in f[2:]))
+            elif kind == "S":
+                paths.append(tuple(int(v) for v in f))
+            elif kind == "L":
+                lights.append((float(f[0]), float(f[1]), frozenset(int(v) for v in f[2:])))
+            else:
+                raise ValueError(f"unknown line kind {kind!r}")
+        except ValueError as exc:
+            raise MazeFileError(f"{path}:{lineno}: {exc}") from None
+    if not cells:
+        raise MazeFileError(f"{path}: no W lines (cells)")
+    n = len(cells)
+    for p in paths:
+        if len(p) < 2 or any(i < 0 or i >= n for i in p):
+            raise MazeFileError(f"{path}: path {p} must list at least 2 cells among 0..{n - 1}")
+    if not paths:
+        raise MazeFileError(f"{path}: maze tasks need at least one S line (sample path)")
+    return Maze(path.stem, np.array(cells, dtype=np.int64), np.array(walls, dtype=bool), tuple(paths), tuple(lights))
+
+
+@dataclass(frozen=True)
+class MazeConfig:
+    """One environment configuration: a maze and one of its paths."""
+
+    maze: Maze
+    path: int
+
+
+def maze_configs(names: list[str], mirror: bool = False) -> list[MazeConfig]:
+    out = []
+    for name in names:
+        m = load_maze(name)
+        if mirror:
+            m = m.mirrored()
+        out.extend(MazeConfig(m, i) for i in range(len(m.paths)))
+    return out
+
+
+def add_maze_sample(
+    b: SampleBuilder,
+    conf: MazeConfig,
+    rng: np.random.Generator,
+    *,
+    cfg: int,
+    n_ir_rows: int,
+    off_path_is_wrong: bool,
+) -> None:
+    """Randomise one sample of a maze configuration and append it to the builder."""
+    m = conf.maze
+    path = m.paths[conf.path]
+    s = CELL + rng.uniform(-CELL_JITTER, CELL_JITTER)
+    segs = m.wall_segments() * s
+    h = WALL / 2
+    rects = np.stack(
+        [segs[:, 0] - h, segs[:, 1] - h, segs[:, 2] + h, segs[:, 3] + h],
+        axis=1,
+    )
+    c0 = m.cells[path[0]].astype(float)
+    c1 = m.cells[path[1]].astype(float)
+    heading = np.arctan2(*(c1 - c0)[::-1]) + np.radians(rng.uniform(-HEADING_JITTER_DEG, HEADING_JITTER_DEG))
+    sx, sy = c0 * s + rng.uniform(-START_JITTER, START_JITTER, size=2)
+    goal = m.cells[path[-1]] * s
+    # region map over the cells' bounding box
+    lo = m.cells.min(axis=0)
+    hi = m.cells.max(axis=0)
+    nx, ny = hi - lo + 1
+    labels = np.full((ny, nx), REGION_WRONG, dtype=np.int8)
+    on_path = set(path)
+    for i, (cx, cy) in enumerate(m.cells):
+        lab = REGION_WRONG if (off_path_is_wrong and i not in on_path) else REGION_NEUTRAL
+        labels[cy - lo[1], cx - lo[0]] = lab
+    gx, gy = m.cells[path[-1]]
+    labels[gy - lo[1], gx - lo[0]] = REGION_GOAL
+    lights = np.array([(x * s, y * s) for x, y, on in m.lights if conf.path in on], dtype=np.float64)
+    rows, offs = sensor_personality(rng, n_ir_rows)
+    b.add(
+        rects=rects,
+        start=(sx, sy, heading),
+        goal=(goal[0], goal[1]),
+        goal_dist=float(np.hypot(goal[0] - sx, goal[1] - sy)),
+        region_geom=((lo[0] - 0.5) * s, (lo[1] - 0.5) * s, s, s),
+        region_labels=labels,
+        region_outside=REGION_WRONG,
+        lights=lights.reshape(-1, 2),
+        ir_rows=rows,
+        ir_offsets=offs,
+        seed=int(rng.integers(0, 2**63)),
+        cfg=cfg,
+    )
