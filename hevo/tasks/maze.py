@@ -1,7 +1,7 @@
 """JBotEvolver maze files and the maze tasks built on them (REFERENCE.md §5, paper §5.2.2).
 
 A maze file lists cells (`W;x;y;top;right;bottom;left`, in cell units, 1 = wall), the cell path of each sample
-(`S;i;j;...`, indices into the W lines) and lights (`L;x;y;samples...`, in cell units).  Format:
+(`S;i;j;...`, indices into the W lines), lights (`L;x;y;samples...`) and buttons (`B;x;y;...`), in cell units.  Format:
 docs/mazes.md.  Cells are 0.3 m (+-0.01 m per sample), walls 0.1 m thick on the cell boundaries.
 """
 
@@ -36,6 +36,7 @@ class Maze:
     walls: np.ndarray  # (n, 4) bool: top, right, bottom, left
     paths: tuple[tuple[int, ...], ...]
     lights: tuple[tuple[float, float, frozenset[int]], ...]
+    buttons: tuple[tuple[float, float, tuple[bool, ...]], ...] = ()  # B;x;y;top;right;bottom;left (two rooms)
 
     def mirrored(self) -> Maze:
         """Left-right mirror image: x -> -x, left and right walls swapped (Turn Right from Turn Left)."""
@@ -45,6 +46,7 @@ class Maze:
             walls=self.walls[:, [0, 3, 2, 1]],
             paths=self.paths,
             lights=tuple((-x, y, s) for x, y, s in self.lights),
+            buttons=tuple((-x, y, (t, lf, b, r)) for x, y, (t, r, b, lf) in self.buttons),
         )
 
     def wall_segments(self) -> np.ndarray:
@@ -101,7 +103,7 @@ def shipped_mazes() -> list[str]:
 
 def load_maze(name: str) -> Maze:
     path = maze_path(name)
-    cells, walls, paths, lights = [], [], [], []
+    cells, walls, paths, lights, buttons = [], [], [], [], []
     for lineno, line in enumerate(path.read_text().splitlines(), 1):
         line = line.strip()
         if not line or line.startswith("#"):
@@ -117,8 +119,12 @@ def load_maze(name: str) -> Maze:
                 paths.append(tuple(int(v) for v in f))
             elif kind == "L":
                 lights.append((float(f[0]), float(f[1]), frozenset(int(v) for v in f[2:])))
+            elif kind == "B":
+                if len(f) != 6:
+                    raise ValueError("expected B;x;y;top;right;bottom;left")
+                buttons.append((float(f[0]), float(f[1]), tuple(int(v) != 0 for v in f[2:])))
             else:
-                raise ValueError(f"unknown line kind {kind!r}")
+                raise ValueError(f"unknown line kind {kind!r} (expected W, S, L or B)")
         except ValueError as exc:
             raise MazeFileError(f"{path}:{lineno}: {exc}") from None
     if not cells:
@@ -127,9 +133,14 @@ def load_maze(name: str) -> Maze:
     for p in paths:
         if len(p) < 2 or any(i < 0 or i >= n for i in p):
             raise MazeFileError(f"{path}: path {p} must list at least 2 cells among 0..{n - 1}")
-    if not paths:
-        raise MazeFileError(f"{path}: maze tasks need at least one S line (sample path)")
-    return Maze(path.stem, np.array(cells, dtype=np.int64), np.array(walls, dtype=bool), tuple(paths), tuple(lights))
+    return Maze(
+        path.stem,
+        np.array(cells, dtype=np.int64),
+        np.array(walls, dtype=bool),
+        tuple(paths),
+        tuple(lights),
+        tuple(buttons),
+    )
 
 
 @dataclass(frozen=True)
@@ -144,6 +155,8 @@ def maze_configs(names: list[str], mirror: bool = False) -> list[MazeConfig]:
     out = []
     for name in names:
         m = load_maze(name)
+        if not m.paths:
+            raise MazeFileError(f"maze {name!r} has no S line (sample path), so it cannot define a maze task")
         if mirror:
             m = m.mirrored()
         out.extend(MazeConfig(m, i) for i in range(len(m.paths)))

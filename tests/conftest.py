@@ -1,0 +1,57 @@
+"""Shared helpers: hand-built arenas and controllers whose behaviour can be computed by hand."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hevo.ctrnn import Layout
+from hevo.sim.kernel import SimParams, simulate
+from hevo.sim.world import REGION_NEUTRAL, SampleBuilder
+
+QUIET = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False)
+
+
+def arena(rects, start, *, lights=None, teammate=None, ir_row=0, goal=(10.0, 10.0), seed=1):
+    """One sample: given rectangles and start pose, no goal region, fixed IR row, no gain offset."""
+    b = SampleBuilder()
+    b.add(
+        rects=np.asarray(rects, dtype=float).reshape(-1, 4),
+        start=start,
+        goal=goal,
+        goal_dist=1.0,
+        region_geom=(-100.0, -100.0, 200.0, 200.0),
+        region_labels=np.array([[REGION_NEUTRAL]], dtype=np.int8),
+        region_outside=REGION_NEUTRAL,
+        lights=None if lights is None else np.asarray(lights, dtype=float),
+        teammate=teammate,
+        ir_rows=np.full(4, ir_row),
+        ir_offsets=np.zeros(4),
+        seed=seed,
+        cfg=0,
+    )
+    return b.build()
+
+
+def constant_genome(o_left: float, o_right: float, n_in: int = 4, hidden: int = 2) -> np.ndarray:
+    """A textbook-mode CTRNN whose outputs are constant: all weights 0, output biases logit(o)."""
+    lay = Layout(n_in, hidden, 2)
+    g = np.zeros(lay.genome_length)
+    g[-2] = np.log(o_left / (1 - o_left))
+    g[-1] = np.log(o_right / (1 - o_right))
+    return g
+
+
+def run_one(genome, batch, steps, params=QUIET, inputs=(0, 1, 2, 3), hidden=2):
+    out, rec = simulate(genome, batch, inputs=list(inputs), hidden=hidden, steps=steps, params=params, record=1)
+    return out, rec
+
+
+@pytest.fixture
+def one_thread():
+    import numba
+
+    n = numba.get_num_threads()
+    numba.set_num_threads(1)
+    yield
+    numba.set_num_threads(n)

@@ -1,0 +1,103 @@
+"""Bad node files get one clear error: file, line, key, what was expected; exit status 2; no traceback."""
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from hevo.cli import main
+from hevo.config import ConfigError, load_node
+
+ROOT = Path(__file__).resolve().parents[1]
+GOOD = """\
+name: fw
+task: follow-wall
+inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
+hidden: 4
+steps: 50
+evolution:
+  generations: 1
+  runs: 1
+  population: 6
+  samples: 2
+"""
+
+
+def run_cli(*args):
+    return CliRunner().invoke(main, list(args))
+
+
+@pytest.mark.parametrize(
+    "text, pattern",
+    [
+        (GOOD.replace("hidden: 4", "hidden: 4\ncolour: red"), r":5: colour: unknown key"),
+        (GOOD.replace("hidden: 4", "hidden: four"), r":4: hidden: Input should be a valid integer"),
+        (GOOD.replace("ir_left", "ir_back"), r":3: inputs: unknown sensor 'ir_back'; expected some of: ir_front_right"),
+        (GOOD.replace("task: follow-wall", "task: fly"), r":2: task: unknown task 'fly'; expected one of: exit-room"),
+        (GOOD.replace("  samples: 2", "  sampels: 2"), r":10: evolution.sampels: unknown key"),
+        (GOOD.replace("name: fw\n", ""), r"name: required key is missing"),
+        (GOOD + "task_options: {mazes: [nowhere]}\n", r":11: task_options.mazes: no maze named 'nowhere'"),
+        (GOOD + "task_options: {exit_width: 3}\n", r"task_options.exit_width: unknown key"),
+        (GOOD.replace("population: 6", "population: 6\n  elites: 9"), r"evolution: elites \(9\) must be fewer"),
+        ("name: [unclosed", r":1: not valid YAML"),
+        ("- a\n- b\n", r"expected a mapping"),
+    ],
+)
+def test_bad_config_messages(tmp_path, text, pattern):
+    p = tmp_path / "node.yaml"
+    p.write_text(text)
+    with pytest.raises(ConfigError) as err:
+        load_node(p)
+    assert str(p) in str(err.value)
+    assert re.search(pattern, str(err.value)), str(err.value)
+    res = run_cli("evolve", str(p), "--out", str(tmp_path / "o"))
+    assert res.exit_code == 2
+    assert "Traceback" not in res.output and "error:" in res.output
+
+
+def test_missing_file():
+    res = run_cli("evolve", "/nonexistent/node.yaml")
+    assert res.exit_code == 2 and "no such file" in res.output
+
+
+def test_bad_override_and_threads(tmp_path):
+    p = tmp_path / "n.yaml"
+    p.write_text(GOOD)
+    res = run_cli("evolve", str(p), "--population", "0")
+    assert res.exit_code == 2 and "override rejected" in res.output
+    res = run_cli("evolve", str(p), "--threads", "99")
+    assert res.exit_code == 2 and "--threads" in res.output
+
+
+def test_posteval_of_a_directory_without_results(tmp_path):
+    res = run_cli("posteval", str(tmp_path))
+    assert res.exit_code == 2 and "no node.json" in res.output
+
+
+def test_evolve_then_posteval_json(tmp_path):
+    p = tmp_path / "n.yaml"
+    p.write_text(GOOD)
+    out = tmp_path / "o"
+    assert run_cli("evolve", str(p), "--out", str(out), "--generations", "2").exit_code == 0
+    res = run_cli("posteval", str(out), "--samples", "3", "--json")
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.output)
+    assert data["samples_per_config"] == 3 and data["configs"] == 4
+    assert 0.0 <= data["runs"][0]["solve_rate"] <= 1.0
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "examples" / "primitives").glob("*.yaml")))
+def test_shipped_examples_load(path):
+    node = load_node(path)
+    assert node.make_task().n_configs >= 1
+
+
+def test_docs_example_loads(tmp_path):
+    text = (ROOT / "docs" / "node-config.md").read_text()
+    block = re.search(r"```yaml\n(.*?)```", text, re.S).group(1)
+    p = tmp_path / "doc.yaml"
+    p.write_text(block)
+    node = load_node(p)
+    assert node.name == "turn-left" and node.evolution.runs == 10

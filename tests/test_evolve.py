@@ -1,0 +1,133 @@
+"""Evolution runs: determinism, checkpoints, kill -9 and resume, learning."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+import pytest
+
+from hevo.config import load_node
+from hevo.evaluate import evaluate, generation_samples
+from hevo.evolve import RunState, evolve_run, prepare_output
+from hevo.posteval import posteval
+
+SMALL = """\
+name: tl
+task: turn-left
+inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
+hidden: 6
+steps: 200
+evolution: {{generations: {gens}, runs: 1, population: 20, samples: 10, seed: 7}}
+posteval: {{samples: 4}}
+"""
+
+
+def small_node(tmp_path, gens=4):
+    p = tmp_path / "tl.yaml"
+    p.write_text(SMALL.format(gens=gens))
+    return load_node(p), p
+
+
+def test_kernel_results_do_not_depend_on_threads(tmp_path):
+    node, _ = small_node(tmp_path)
+    task = node.make_task()
+    batch = generation_samples(node, task, 0, 0)
+    g = np.random.default_rng(0).normal(0, 2, (40, 122))
+    numba.set_num_threads(1)
+    a = evaluate(node, task, g, batch)
+    numba.set_num_threads(2)
+    b = evaluate(node, task, g, batch)
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert np.array_equal(a.fitness, b.fitness) and np.array_equal(a.outcomes.steps, b.outcomes.steps)
+
+
+def test_same_seed_same_run_at_1_and_2_threads(tmp_path):
+    node, _ = small_node(tmp_path, gens=3)
+    task = node.make_task()
+    states = []
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        out = tmp_path / f"t{threads}"
+        prepare_output(node, out)
+        states.append(evolve_run(node, task, 0, out))
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert np.array_equal(states[0].population, states[1].population)
+    assert np.array_equal(states[0].history["best"], states[1].history["best"])
+
+
+def test_resume_from_checkpoint_equals_uninterrupted(tmp_path):
+    node, _ = small_node(tmp_path, gens=4)
+    task = node.make_task()
+    full = tmp_path / "full"
+    prepare_output(node, full)
+    a = evolve_run(node, task, 0, full)
+    part = tmp_path / "part"
+    prepare_output(node, part)
+    short = node.model_copy(update={"evolution": node.evolution.model_copy(update={"generations": 2})})
+    evolve_run(short, task, 0, part)
+    assert RunState.load(part / "run-00" / "checkpoint.npz").generation == 2
+    b = evolve_run(node, task, 0, part)
+    assert np.array_equal(a.population, b.population)
+    assert np.array_equal(a.history["mean"], b.history["mean"])
+    assert (part / "run-00" / "history.csv").read_text().count("\n") == 5
+
+
+def test_kill_9_and_resume_equals_uninterrupted(tmp_path):
+    """A real `hevo evolve` process killed with SIGKILL mid-run, then resumed by the same command."""
+    _, cfg = small_node(tmp_path, gens=40)
+    cmd = [sys.executable, "-m", "hevo.cli", "evolve", str(cfg), "--generations", "40"]
+    ref = tmp_path / "ref"
+    subprocess.run([*cmd, "--out", str(ref)], check=True, capture_output=True)
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([*cmd, "--out", str(out)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    ckpt = out / "run-00" / "checkpoint.npz"
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if ckpt.exists() and RunState.load(ckpt).generation >= 3:
+            break
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    killed_at = RunState.load(ckpt).generation
+    assert 3 <= killed_at < 40, "the kill must land mid-run"
+    subprocess.run([*cmd, "--out", str(out)], check=True, capture_output=True)
+    a, b = RunState.load(ref / "run-00" / "checkpoint.npz"), RunState.load(ckpt)
+    assert b.generation == 40
+    assert np.array_equal(a.population, b.population) and np.array_equal(a.best_genome, b.best_genome)
+    assert not list(out.rglob(".*tmp*")), "no temporary files are left behind"
+
+
+def test_small_evolution_learns_turn_left(tmp_path):
+    node, _ = small_node(tmp_path, gens=25)
+    node = node.model_copy(
+        update={"evolution": node.evolution.model_copy(update={"population": 40, "samples": 15})}
+    )
+    out = tmp_path / "learn"
+    prepare_output(node, out)
+    state = evolve_run(node, node.make_task(), 0, out)
+    h = state.history
+    assert h["best"][-5:].mean() > 3 * h["mean"][0]  # well above the random-genome baseline
+    assert h["mean"][-5:].mean() > 2 * h["mean"][0]
+    result = posteval(out)
+    assert result["runs"][0]["solve_rate"] > 0.2
+    assert json.loads((out / "posteval.json").read_text())["best_run"] == 0
+
+
+def test_changed_config_refuses_the_old_directory(tmp_path):
+    from hevo.config import ConfigError
+
+    node, _ = small_node(tmp_path)
+    prepare_output(node, tmp_path / "o")
+    other = node.model_copy(update={"hidden": 5})
+    with pytest.raises(ConfigError, match="different configuration"):
+        prepare_output(other, tmp_path / "o")
+    # more generations is the same configuration: the run is extended
+    longer = node.model_copy(update={"evolution": node.evolution.model_copy(update={"generations": 9})})
+    prepare_output(longer, tmp_path / "o")
+    assert Path(tmp_path / "o" / "node.json").exists()

@@ -1,0 +1,165 @@
+"""Kinematics, collisions and sensors of the batched simulator against hand-computed cases."""
+
+import numpy as np
+import pytest
+from conftest import QUIET, arena, constant_genome, run_one
+
+from hevo.sim.kernel import SimParams, simulate
+from hevo.sim.tables import default_ir_table
+from hevo.sim.world import AXLE, COLLIDED, DT, ROBOT_RADIUS, SENSORS
+
+STILL = constant_genome(0.5, 0.5)
+
+
+def test_straight_line_with_one_step_of_latency():
+    out, rec = run_one(constant_genome(0.75, 0.75), arena([], (0.0, 0.0, 0.0)), steps=11)
+    x = rec.poses[0, :, 0]
+    assert x[0] == 0.0  # step 0 moves with the initial (zero) speeds
+    v = (0.75 - 0.5) * 2 * 0.1
+    assert x[10] == pytest.approx(10 * DT * v)
+    assert out.status[0] == 0 and out.steps[0] == 11
+
+
+def test_differential_drive_arc_by_hand():
+    ol, orr = 0.6, 0.9
+    out, rec = run_one(constant_genome(ol, orr), arena([], (0.1, -0.2, 0.3)), steps=30)
+    vl, vr = (ol - 0.5) * 0.2, (orr - 0.5) * 0.2
+    x, y, th = 0.1, -0.2, 0.3
+    want = []
+    for t in range(30):
+        if t > 0:
+            v = (vl + vr) / 2
+            x, y, th = x + DT * v * np.cos(th), y + DT * v * np.sin(th), th + DT * (vr - vl) / AXLE
+        want.append((x, y, th))
+    assert rec.poses[0] == pytest.approx(np.array(want), abs=1e-12)
+
+
+def test_speed_is_capped():
+    # o = 1 gives 0.1 m/s; noise cannot push a wheel beyond the cap
+    p = SimParams(wheel_noise=0.5, ir_noise=False, end_on_collision=False, jbot_compat=False)
+    _, rec = run_one(constant_genome(0.9999, 0.9999), arena([], (0.0, 0.0, 0.0)), steps=200, params=p)
+    step = np.diff(rec.poses[0, :, 0])
+    assert step.max() <= 0.1 * DT + 1e-12
+
+
+def test_collision_pushes_out_and_flags():
+    wall = [0.2, -1.0, 0.3, 1.0]
+    out, rec = run_one(constant_genome(0.99, 0.99), arena([wall], (0.0, 0.0, 0.0)), steps=100)
+    assert rec.poses[0, -1, 0] == pytest.approx(0.2 - ROBOT_RADIUS)
+    assert out.collisions[0] > 0
+    ended = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=True, jbot_compat=False)
+    out, rec = run_one(constant_genome(0.99, 0.99), arena([wall], (0.0, 0.0, 0.0)), steps=100, params=ended)
+    assert out.status[0] == COLLIDED
+    # first contact: the centre would pass 0.2 - r on that step
+    v = 0.98 * 0.1
+    first = int(np.ceil((0.2 - ROBOT_RADIUS) / (DT * v)))
+    assert out.steps[0] == first + 1
+
+
+def _ir_expected(d_cm_rays, row):
+    """Independent implementation of REFERENCE.md §2 (noise off, no offset)."""
+    tab = default_ir_table()
+    vals = []
+    for d in d_cm_rays:
+        raw = np.interp(d, tab.distances_cm, tab.ref[row])
+        if raw <= 9.405:
+            vals.append(0.0)
+            continue
+        if raw >= tab.avg[0]:
+            vals.append(1.0)
+            continue
+        for i in range(1, len(tab.avg)):
+            hi, lo = tab.avg[i - 1], tab.avg[i]
+            if lo <= raw <= hi:
+                dd = tab.distances_cm[i - 1] + (hi - raw) / (hi - lo) * (tab.distances_cm[i] - tab.distances_cm[i - 1])
+                vals.append(max(0.0, 1 - dd / 12))
+                break
+    return np.mean(sorted(vals, reverse=True)[:4])
+
+
+@pytest.mark.parametrize("d", [0.005, 0.01, 0.02, 0.035, 0.05, 0.08, 0.11])
+@pytest.mark.parametrize("row", [0, 5])
+def test_lateral_ir_matches_the_table(d, row):
+    # robot facing +x; its right sensor (-90 deg) looks at -y; a wall below at distance d from the sensor
+    y_face = -(ROBOT_RADIUS + d)
+    wall = [-1.0, y_face - 0.1, 1.0, y_face]
+    _, rec = run_one(STILL, arena([wall], (0.0, 0.0, 0.0), ir_row=row), steps=1)
+    angles = np.radians(np.linspace(-35, 35, 7))
+    want = _ir_expected(100 * d / np.cos(angles), row)
+    got = rec.sensors[0, 0, SENSORS.index("ir_right")]
+    assert got == pytest.approx(want, abs=1e-9)
+    assert rec.sensors[0, 0, SENSORS.index("ir_left")] == 0.0
+
+
+def test_front_sensor_at_its_own_angle():
+    # rotate the robot so that the -17 deg sensor faces the wall squarely
+    d = 0.03
+    th = np.radians(17.0)
+    x_face = ROBOT_RADIUS + d
+    wall = [x_face, -1.0, x_face + 0.1, 1.0]
+    _, rec = run_one(STILL, arena([wall], (0.0, 0.0, th), ir_row=2), steps=1)
+    angles = np.radians(np.linspace(-35, 35, 7))
+    assert rec.sensors[0, 0, 0] == pytest.approx(_ir_expected(100 * d / np.cos(angles), 2), abs=1e-9)
+
+
+def test_grazing_rays_are_ignored():
+    # turn the robot so its +17 deg sensor looks along +x, with a wall just beside that direction: every ray
+    # that reaches the wall meets it at >= 55 deg incidence
+    wall = [0.04, 0.02, 0.3, 0.03]
+    batch = arena([wall], (0.0, 0.0, np.radians(-17.0)))
+    _, rec = run_one(STILL, batch, steps=1)
+    front_left = SENSORS.index("ir_front_left")
+    assert rec.sensors[0, 0, front_left] == 0.0
+    no_cutoff = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False, ir_min_cos=0.0)
+    _, rec = run_one(STILL, batch, steps=1, params=no_cutoff)
+    assert rec.sensors[0, 0, front_left] > 0.1
+
+
+def test_ir_noise_and_offset_change_readings_but_stay_in_range():
+    wall = [-1.0, -(ROBOT_RADIUS + 0.03) - 0.1, 1.0, -(ROBOT_RADIUS + 0.03)]
+    batch = arena([wall], (0.0, 0.0, 0.0))
+    noisy = SimParams(wheel_noise=0.0, ir_noise=True, end_on_collision=False, jbot_compat=False)
+    _, a = run_one(STILL, batch, steps=50, params=noisy)
+    r = a.sensors[0, :, SENSORS.index("ir_right")]
+    assert r.std() > 0 and r.min() >= 0 and r.max() <= 1
+
+
+def test_light_flash_latches_15_steps_on_its_side_once():
+    # robot drives +y past a light on its right (x = +0.1); the light flashes within 0.1 m in y
+    light = [(0.1, 0.3)]
+    out, rec = run_one(constant_genome(0.75, 0.75), arena([], (0.0, 0.0, np.pi / 2), lights=light), steps=200)
+    right = rec.sensors[0, :, SENSORS.index("light_right")]
+    left = rec.sensors[0, :, SENSORS.index("light_left")]
+    assert left.sum() == 0
+    assert right.sum() == 15
+    on = np.flatnonzero(right)
+    assert np.all(np.diff(on) == 1)
+
+
+def test_sensed_light_raises_the_opposite_lateral_ir_in_jbot_mode():
+    light = [(0.1, 0.0)]
+    batch = arena([], (0.0, 0.0, np.pi / 2), lights=light)
+    _, crossed = run_one(STILL, batch, steps=1)
+    p = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False, light_ir_crossed=False)
+    _, same = run_one(STILL, batch, steps=1, params=p)
+    i_left, i_right = SENSORS.index("ir_left"), SENSORS.index("ir_right")
+    assert crossed.sensors[0, 0, i_left] > 0.3 and crossed.sensors[0, 0, i_right] == 0
+    assert same.sensors[0, 0, i_right] > 0.3 and same.sensors[0, 0, i_left] == 0
+
+
+def test_near_robot_sensor_stays_off_once_lost():
+    batch = arena([], (0.0, 0.0, 0.0), teammate=(0.1, 0.0))
+    _, rec = run_one(constant_genome(0.9, 0.9), batch, steps=40)
+    near = rec.sensors[0, :, SENSORS.index("near_robot")]
+    first_off = np.flatnonzero(near == 0)[0]
+    assert near[:first_off].all() and first_off > 3
+    assert not near[first_off:].any()
+
+
+def test_same_sample_same_noise_for_every_genome():
+    wall = [-1.0, -0.2, 1.0, -0.1]
+    batch = arena([wall], (0.0, 0.0, 0.0))
+    p = SimParams(end_on_collision=False)
+    g = np.stack([constant_genome(0.7, 0.8)] * 3)
+    out, _ = simulate(g, batch, inputs=[0, 1, 2, 3], hidden=2, steps=100, params=p)
+    assert len(set(out.final_dist)) == 1

@@ -1,0 +1,105 @@
+"""Maze files, arenas, fitness functions and termination."""
+
+import numpy as np
+import pytest
+from conftest import QUIET, constant_genome, run_one
+
+from hevo.evaluate import keyed
+from hevo.sim.kernel import Outcomes
+from hevo.sim.world import COLLIDED, REACHED_GOAL, ROBOT_RADIUS, TIME_EXPIRED, WRONG_WAY
+from hevo.tasks import TASKS
+from hevo.tasks.fitness import f_exit_room, f_maze
+from hevo.tasks.maze import load_maze, shipped_mazes
+
+
+def outcomes(**kw):
+    n = len(next(iter(kw.values())))
+    base = dict(
+        steps=np.zeros(n, int), status=np.zeros(n, int), final_dist=np.zeros(n), min_dist=np.zeros(n),
+        collisions=np.zeros(n, int), sample=np.arange(n), genome=np.zeros(n, int),
+    )  # fmt: skip
+    base.update({k: np.asarray(v) for k, v in kw.items()})
+    return Outcomes(**base)
+
+
+def test_f_maze_cases():
+    out = outcomes(
+        status=[REACHED_GOAL, COLLIDED, WRONG_WAY, TIME_EXPIRED], steps=[250, 10, 10, 1000],
+        final_dist=[0.0, 0.6, 0.3, 0.1],
+    )  # fmt: skip
+    f = f_maze(out, np.full(4, 1.2), 1000)
+    assert f == pytest.approx([1.75, (1.2 - 0.6) / 3.6, (1.2 - 0.3) / 3.6, 0.0])
+
+
+def test_f_exit_room_cases():
+    out = outcomes(status=[REACHED_GOAL, TIME_EXPIRED], steps=[100, 1000], min_dist=[0.0, 0.2])
+    assert f_exit_room(out, np.full(2, 0.5), 1000) == pytest.approx([5.9, 0.6])
+
+
+@pytest.mark.parametrize("name", shipped_mazes())
+def test_every_shipped_maze_parses(name):
+    m = load_maze(name)
+    assert len(m.cells) > 0 and m.wall_segments().shape[1] == 4
+
+
+def test_double_t_maze_geometry():
+    t = TASKS["solve-maze"]()
+    b = t.samples([keyed(0, 9, k) for k in range(4)], [0, 1, 2, 3])
+    assert t.n_configs == 4
+    assert np.all(np.abs(b.start[:, 0]) <= 0.05) and np.all(np.abs(b.start[:, 1] + 1.5) <= 0.1)
+    assert np.all(np.abs(np.degrees(b.start[:, 2]) - 90) <= 20)
+    goals = {tuple(np.round(g / 0.3)) for g in b.goal}
+    assert goals == {(3.0, 1.0), (3.0, -3.0), (-3.0, 1.0), (-3.0, -3.0)}
+    assert np.all(np.diff(b.light_start) == 2)  # two lights per light combination
+
+
+def test_turn_right_is_the_mirror_of_turn_left():
+    left, right = TASKS["turn-left"](), TASKS["turn-right"]()
+    assert left.n_configs == right.n_configs == 15
+    lm, rm = left.configs[0].maze, right.configs[0].maze
+    assert np.array_equal(lm.cells[:, 0], -rm.cells[:, 0])
+
+
+@pytest.mark.parametrize("name", sorted(TASKS))
+def test_start_poses_are_free(name):
+    t = TASKS[name]()
+    b = t.samples([keyed(5, 0, k) for k in range(40)], [k % t.n_configs for k in range(40)])
+    for s in range(b.size):
+        x, y, _ = b.start[s]
+        for r in b.rects[b.rect_start[s] : b.rect_start[s + 1]]:
+            cx, cy = np.clip(x, r[0], r[2]), np.clip(y, r[1], r[3])
+            assert np.hypot(x - cx, y - cy) >= ROBOT_RADIUS
+
+
+def test_driving_straight_up_the_corridor_reaches_no_goal_in_the_t_maze():
+    # a straight-driving robot in the double T-maze hits the top wall of the first junction
+    t = TASKS["solve-maze"]()
+    b = t.samples([keyed(1, 0, 0)], [0])
+    b.start[0] = (0.0, -1.5, np.pi / 2)
+    p = QUIET.__class__(**{**QUIET.__dict__, "end_on_collision": True})
+    out, _ = run_one(constant_genome(0.95, 0.95), b, steps=1000, params=p)
+    assert out.status[0] == COLLIDED
+    assert t.fitness(out, b, 1000)[0] == pytest.approx((b.goal_dist[0] - out.final_dist[0]) / (3 * b.goal_dist[0]))
+
+
+def test_leaving_the_path_is_a_wrong_way():
+    # leftturn3 path 1 heads east; driving west instead enters the other arm
+    t = TASKS["turn-left"]()
+    cfg = next(i for i, c in enumerate(t.configs) if c.maze.name == "leftturn3" and c.path == 1)
+    b = t.samples([keyed(1, 0, 0)], [cfg])
+    b.start[0] = (0.0, -1.5, np.pi)
+    out, _ = run_one(constant_genome(0.9, 0.9), b, steps=300)
+    assert out.status[0] == WRONG_WAY
+
+
+def test_exit_room_is_found_by_driving_through_the_exit():
+    t = TASKS["exit-room"]()
+    b = t.samples([keyed(3, 0, 0)], [0])
+    gx, gy = b.goal[0]
+    heading = np.arctan2(gy, gx)
+    b.start[0] = (0.0, 0.0, heading)
+    b.rects[b.rect_start[0] + 5 :] = 50.0  # move the boxes far away
+    out, _ = run_one(constant_genome(0.9, 0.9), b, steps=1000)
+    assert out.status[0] == REACHED_GOAL
+    assert t.solved(out)[0]
+    assert t.fitness(out, b, 1000)[0] > 5.0
