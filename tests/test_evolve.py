@@ -105,9 +105,7 @@ def test_kill_9_and_resume_equals_uninterrupted(tmp_path):
 
 def test_small_evolution_learns_turn_left(tmp_path):
     node, _ = small_node(tmp_path, gens=25)
-    node = node.model_copy(
-        update={"evolution": node.evolution.model_copy(update={"population": 40, "samples": 15})}
-    )
+    node = node.model_copy(update={"evolution": node.evolution.model_copy(update={"population": 40, "samples": 15})})
     out = tmp_path / "learn"
     prepare_output(node, out)
     state = evolve_run(node, node.make_task(), 0, out)

@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import QUIET, arena, constant_genome, run_one
+from conftest import arena, constant_genome, run_one
 
 from hevo.sim.kernel import SimParams, simulate
 from hevo.sim.tables import default_ir_table

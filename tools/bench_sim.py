@@ -59,12 +59,18 @@ def steps_per_s(n_genomes: int, n_samples: int, repeat: int) -> tuple[float, int
 def python_reference(n_genomes: int, n_samples: int) -> float:
     """The same kernel code, interpreted (NUMBA_DISABLE_JIT=1), in a subprocess."""
     code = (
-        "import sys, time; sys.path.insert(0, %r); from tools.bench_sim import workload; "
-        "from hevo.evaluate import evaluate; n, t, g, b = workload(%d, %d); "
+        "import sys, time; sys.path.insert(0, sys.argv[1]); from tools.bench_sim import workload; "
+        "from hevo.evaluate import evaluate; n, t, g, b = workload(int(sys.argv[2]), int(sys.argv[3])); "
         "t0 = time.perf_counter(); ev = evaluate(n, t, g, b); print(ev.steps / (time.perf_counter() - t0))"
-    ) % (str(ROOT), n_genomes, n_samples)
+    )
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    res = subprocess.run(
+        [sys.executable, "-c", code, str(ROOT), str(n_genomes), str(n_samples)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     return float(res.stdout.strip().splitlines()[-1])
 
 
@@ -119,7 +125,8 @@ def main() -> None:
     print(f"  paper-scale generation (100 x 50 samples): {gen_s:.2f} s")
     print(
         f"  for comparison, quoted JBotEvolver figures (REFERENCE.md §8, not measured here): "
-        f"{JBOT_STEPS_PER_S_PER_CORE / 1e3:.0f} k steps/s per core ({rate_1 / JBOT_STEPS_PER_S_PER_CORE:.0f}x per core), "
+        f"{JBOT_STEPS_PER_S_PER_CORE / 1e3:.0f} k steps/s per core "
+        f"({rate_1 / JBOT_STEPS_PER_S_PER_CORE:.0f}x per core), "
         f"{JBOT_GENERATION_S:.0f} s per generation"
     )
 
