@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 
 # Evolve the monolithic double T-maze network for a few generations, then post-evaluate it.
 demo: $(STAMP)
-	$(BIN)/hevo evolve examples/primitives/solve-maze.yaml --runs 2 --generations 10 --population 50 --samples 20 --out runs/demo-solve-maze
+	$(BIN)/hevo evolve examples/primitives/solve-maze.yaml --runs 2 --generations 30 --samples 20 --out runs/demo-solve-maze
 	$(BIN)/hevo posteval runs/demo-solve-maze --samples 25
 
 lint: $(STAMP)
