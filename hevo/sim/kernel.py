@@ -161,6 +161,12 @@ def _ir_sensors(
         out[k] = 0.25 * (vals[0] + vals[1] + vals[2] + vals[3])
 
 
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def _light_boost(ir, k, boost, rng, spare):
+    """A sensed flash also raises a lateral IR reading: (r + (1 - r) * boost) * (1 + 0.1 N)."""
+    ir[k] = min(1.0, (ir[k] + (1.0 - ir[k]) * boost) * (1.0 + 0.1 * normal(rng, spare)))
+
+
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, parallel=True)
 def run_kernel(
     genomes, ep_genome, ep_sample, layout, inp_idx, steps,
@@ -285,11 +291,9 @@ def run_kernel(
             crossed = p[P_LIGHT_CROSSED] != 0.0
             # IR index 2 = left lateral, 1 = right lateral
             if sensed0:
-                k = 1 if crossed else 2
-                ir[k] = min(1.0, (ir[k] + (1.0 - ir[k]) * p[P_LIGHT_BOOST]) * (1.0 + 0.1 * normal(rng, spare)))
+                _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, spare)
             if sensed1:
-                k = 2 if crossed else 1
-                ir[k] = min(1.0, (ir[k] + (1.0 - ir[k]) * p[P_LIGHT_BOOST]) * (1.0 + 0.1 * normal(rng, spare)))
+                _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, spare)
             for k in range(4):
                 sv[k] = ir[k]
             for side in range(2):
