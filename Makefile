@@ -14,10 +14,10 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-# Evolve the monolithic double T-maze network for a few generations, then post-evaluate it.
+# Evolve the "Turn Left" primitive of the double T-maze for a few generations, then post-evaluate it.
 demo: $(STAMP)
-	$(BIN)/hevo evolve examples/primitives/solve-maze.yaml --runs 2 --generations 30 --samples 20 --out runs/demo-solve-maze
-	$(BIN)/hevo posteval runs/demo-solve-maze --samples 25
+	$(BIN)/hevo evolve examples/primitives/turn-left.yaml --runs 2 --generations 20 --out runs/demo-turn-left
+	$(BIN)/hevo posteval runs/demo-turn-left --samples 40
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
