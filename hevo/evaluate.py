@@ -6,7 +6,7 @@ a run is a pure function of (config, seed) whatever the number of workers, threa
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -54,8 +54,7 @@ class Evaluation:
 
 def evaluate(node: NodeConfig, task: Task, genomes: np.ndarray, batch: SampleBatch, record: int = 0) -> Evaluation:
     genomes = np.atleast_2d(genomes)
-    params = task.sim_params()
-    params = type(params)(**{**params.__dict__, "jbot_compat": node.ctrnn.jbot_compat})
+    params = replace(task.sim_params(), jbot_compat=node.ctrnn.jbot_compat)
     out, rec = simulate(
         genomes,
         batch,

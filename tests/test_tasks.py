@@ -1,5 +1,7 @@
 """Maze files, arenas, fitness functions and termination."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from conftest import QUIET, constant_genome, run_one
@@ -76,7 +78,7 @@ def test_driving_straight_up_the_corridor_reaches_no_goal_in_the_t_maze():
     t = TASKS["solve-maze"]()
     b = t.samples([keyed(1, 0, 0)], [0])
     b.start[0] = (0.0, -1.5, np.pi / 2)
-    p = QUIET.__class__(**{**QUIET.__dict__, "end_on_collision": True})
+    p = replace(QUIET, end_on_collision=True)
     out, _ = run_one(constant_genome(0.95, 0.95), b, steps=1000, params=p)
     assert out.status[0] == COLLIDED
     assert t.fitness(out, b, 1000)[0] == pytest.approx((b.goal_dist[0] - out.final_dist[0]) / (3 * b.goal_dist[0]))

@@ -71,21 +71,6 @@ def default_ir_table() -> IRTable:
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def interp_row(dist: np.ndarray, row: np.ndarray, d: float) -> float:
-    """Piecewise-linear value of `row` at distance `d` (clamped to the table's ends)."""
-    n = dist.shape[0]
-    if d <= dist[0]:
-        return row[0]
-    if d >= dist[n - 1]:
-        return row[n - 1]
-    i = 1
-    while dist[i] < d:
-        i += 1
-    f = (d - dist[i - 1]) / (dist[i] - dist[i - 1])
-    return row[i - 1] + f * (row[i] - row[i - 1])
-
-
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def ir_raw(dist: np.ndarray, ref: np.ndarray, std: np.ndarray, d: float, z: float) -> float:
     """Raw value at distance `d` of one reference row plus `z * floor(std)` (z a standard normal draw).
 
