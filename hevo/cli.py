@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 
 import click
+from pydantic import ValidationError
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
@@ -46,7 +47,7 @@ def _with_overrides(node: NodeConfig, path: str, **over: int | None) -> NodeConf
     data["evolution"].update(ev)
     try:
         return NodeConfig.model_validate(data)
-    except Exception as exc:  # pydantic ValidationError from an out-of-range override
+    except ValidationError as exc:  # an out-of-range override
         raise ConfigError(f"{path}: command-line override rejected: {exc}") from None
 
 

@@ -167,7 +167,7 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[tuple, int]]:
     return data, (_line_map(root) if root is not None else {})
 
 
-def _explain(err: dict, model: type[BaseModel] | None) -> str:
+def _explain(err: dict) -> str:
     kind, msg = err["type"], err["msg"]
     if kind == "extra_forbidden":
         return "unknown key"
@@ -190,7 +190,7 @@ def format_errors(path: Path, exc: ValidationError, lines: dict[tuple, int], pre
                 break
         key = ".".join(str(x) for x in loc) or "(top level)"
         where = f"{path}:{line}" if line else str(path)
-        out.append(f"{where}: {key}: {_explain(err, None)}")
+        out.append(f"{where}: {key}: {_explain(err)}")
     return "\n".join(out)
 
 
