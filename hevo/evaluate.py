@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from hevo.config import NodeConfig
-from hevo.sim.kernel import Outcomes, Recording, simulate
+from hevo.sim.kernel import Outcomes, Recording, ctrnn_program, simulate
 from hevo.sim.world import SampleBatch
 from hevo.tasks import Task
 
@@ -58,8 +58,7 @@ def evaluate(node: NodeConfig, task: Task, genomes: np.ndarray, batch: SampleBat
     out, rec = simulate(
         genomes,
         batch,
-        inputs=node.input_ids,
-        hidden=node.hidden,
+        program=ctrnn_program(node.input_ids, node.hidden),
         steps=node.max_steps,
         params=params,
         record=record,

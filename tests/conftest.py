@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hevo.ctrnn import Layout
-from hevo.sim.kernel import SimParams, simulate
+from hevo.sim.kernel import SimParams, ctrnn_program, simulate
 from hevo.sim.world import REGION_NEUTRAL, SampleBuilder
 
 QUIET = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False)
@@ -43,7 +43,7 @@ def constant_genome(o_left: float, o_right: float, n_in: int = 4, hidden: int = 
 
 
 def run_one(genome, batch, steps, params=QUIET, inputs=(0, 1, 2, 3), hidden=2):
-    out, rec = simulate(genome, batch, inputs=list(inputs), hidden=hidden, steps=steps, params=params, record=1)
+    out, rec = simulate(genome, batch, program=ctrnn_program(inputs, hidden), steps=steps, params=params, record=1)
     return out, rec
 
 

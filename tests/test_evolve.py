@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from hevo.config import load_node
+from hevo.ctrnn import Layout
 from hevo.evaluate import evaluate, generation_samples
 from hevo.evolve import RunState, evolve_run, prepare_output
 from hevo.posteval import posteval
@@ -38,7 +39,7 @@ def test_kernel_results_do_not_depend_on_threads(tmp_path):
     node, _ = small_node(tmp_path)
     task = node.make_task()
     batch = generation_samples(node, task, 0, 0)
-    g = np.random.default_rng(0).normal(0, 2, (40, 122))
+    g = np.random.default_rng(0).normal(0, 2, (40, Layout(len(node.inputs), node.hidden, 2).genome_length))
     numba.set_num_threads(1)
     a = evaluate(node, task, g, batch)
     numba.set_num_threads(2)

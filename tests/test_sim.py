@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from conftest import arena, constant_genome, run_one
 
-from hevo.sim.kernel import SimParams, simulate
+from hevo.sim.kernel import SimParams, ctrnn_program, simulate
 from hevo.sim.tables import default_ir_table
 from hevo.sim.world import AXLE, COLLIDED, DT, ROBOT_RADIUS, SENSORS
 
@@ -161,5 +161,5 @@ def test_same_sample_same_noise_for_every_genome():
     batch = arena([wall], (0.0, 0.0, 0.0))
     p = SimParams(end_on_collision=False)
     g = np.stack([constant_genome(0.7, 0.8)] * 3)
-    out, _ = simulate(g, batch, inputs=[0, 1, 2, 3], hidden=2, steps=100, params=p)
+    out, _ = simulate(g, batch, program=ctrnn_program([0, 1, 2, 3], 2), steps=100, params=p)
     assert len(set(out.final_dist)) == 1

@@ -14,7 +14,7 @@ from dataclasses import astuple, dataclass
 import numba as nb
 import numpy as np
 
-from hevo.ctrnn import ctrnn_reset, ctrnn_step
+from hevo.program import K_ISTATE, K_KIND, KIND_ARBITRATOR, Program, max_inputs, program_reset, program_step
 from hevo.sim.geometry import GRID_CELL, grid_cell, push_out, ray_rect
 from hevo.sim.jitopts import FASTMATH
 from hevo.sim.rng import normal
@@ -25,8 +25,10 @@ from hevo.sim.world import (
     DT,
     IR_ANGLES_DEG,
     IR_RANGE,
+    MAX_PHASES,
     MAX_SPEED,
     REACHED_GOAL,
+    REGION_ADVANCE,
     REGION_GOAL,
     REGION_WRONG,
     ROBOT_RADIUS,
@@ -61,6 +63,7 @@ class SimParams:
     near_range: float = 0.15  # m
     end_on_collision: bool = True
     jbot_compat: bool = True  # CTRNN output-accumulation quirk (hevo.ctrnn)
+    teammate_lag: int = 0  # once found, the teammate follows the robot's trail this many steps behind (0: stays)
 
     def to_array(self) -> np.ndarray:
         return np.array([float(v) for v in astuple(self)], dtype=np.float64)
@@ -83,29 +86,40 @@ class SimParams:
     P_NEAR_RANGE,
     P_END_ON_COLLISION,
     P_JBOT,
-) = range(16)
+    P_TEAMMATE_LAG,
+) = range(17)
 
 
 @dataclass
 class Outcomes:
-    """Per episode: cycles used, how it ended, final and closest distance to the goal, collisions."""
+    """Per episode: cycles used, how it ended, final and closest distance to the goal, collisions.
+
+    Tasks in phases (the rescue: room, maze, return) also get, per phase, the cycles spent in it, the closest
+    distance to its waypoint, and the cycles in which the root arbitrator's choice was valid or invalid for it
+    (derived fitness).  Single-phase tasks use phase 0 only.
+    """
 
     steps: np.ndarray
     status: np.ndarray
-    final_dist: np.ndarray
-    min_dist: np.ndarray
+    final_dist: np.ndarray  # to the waypoint of the phase the episode ended in
+    min_dist: np.ndarray  # closest to that waypoint
     collisions: np.ndarray
     sample: np.ndarray  # sample index of each episode
     genome: np.ndarray  # genome index of each episode
+    phase: np.ndarray  # phase the episode ended in
+    phase_steps: np.ndarray  # (E, MAX_PHASES)
+    phase_min_dist: np.ndarray  # (E, MAX_PHASES), NaN for phases never entered
+    phase_valid: np.ndarray  # (E, MAX_PHASES)
+    phase_invalid: np.ndarray  # (E, MAX_PHASES)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def _region(geom, shape, outside, start, labels, s, x, y):
+def _region(geom, shape, outside, start, labels, s, x, y, layer_off):
     i = int(np.floor((x - geom[s, 0]) / geom[s, 2]))
     j = int(np.floor((y - geom[s, 1]) / geom[s, 3]))
     if i < 0 or j < 0 or i >= shape[s, 0] or j >= shape[s, 1]:
         return outside[s]
-    return labels[start[s] + j * shape[s, 0] + i]
+    return labels[start[s] + layer_off + j * shape[s, 0] + i]
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
@@ -169,18 +183,24 @@ def _light_boost(ir, k, boost, rng, spare):
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, parallel=True)
 def run_kernel(
-    genomes, ep_genome, ep_sample, layout, inp_idx, steps,
+    nodes, links, params, evo_off, evo_len, n_fstate, n_istate, n_xin, valid,
+    genomes, ep_genome, ep_sample, steps,
     rects, grid_origin, grid_shape, grid_base, cell_start, items,
-    start, goal, region_geom, region_shape, region_outside, region_start, region_labels,
-    lights, light_start, teammate, ir_rows, ir_offsets, seeds,
+    start, waypoints, region_geom, region_shape, region_outside, region_start, region_labels, n_phases,
+    phase_on_near, lights, light_start, teammate, ir_rows, ir_offsets, seeds,
     dist_cm, avg, ref, std, p,
-    out_steps, out_status, out_final, out_min, out_coll, traj, sens_log,
+    out_steps, out_status, out_final, out_min, out_coll, out_phase, ph_steps, ph_min, ph_valid, ph_invalid,
+    traj, sens_log, leaf_log,
 ):  # fmt: skip
-    """Run every episode e = (genome ep_genome[e], sample ep_sample[e]) to its end.
+    """Run every episode e = (genome ep_genome[e], sample ep_sample[e]) to its end, the controller being the
+    compiled program (`hevo.program`) with the genome written at `evo_off`.
 
-    `traj` (E_rec, steps, 3) and `sens_log` (E_rec, steps, N_SENSORS) record the first E_rec episodes.
+    `traj` (E_rec, steps, 3), `sens_log` (E_rec, steps, N_SENSORS) and `leaf_log` (E_rec, steps: the active
+    primitive's row) record the first E_rec episodes.
     """
-    n_in, n_hid, n_out = layout[0], layout[1], layout[2]
+    root_arb = nodes[0, K_KIND] == KIND_ARBITRATOR
+    root_slot = nodes[0, K_ISTATE]
+    lag = int(p[P_TEAMMATE_LAG])
     jbot = p[P_JBOT] != 0.0
     half = np.radians(p[P_IR_OPENING]) / 2.0
     ray_cos = np.empty(N_RAYS)
@@ -206,21 +226,25 @@ def run_kernel(
         max_cand = max(max_cand, cell_start[c + 1] - cell_start[c])
 
     for e in nb.prange(ep_genome.shape[0]):
-        g = genomes[ep_genome[e]]
         s = ep_sample[e]
         rng = np.empty(1, dtype=np.uint64)
         rng[0] = seeds[s]
         spare = np.zeros(2)
-        rate = np.empty(n_hid)
-        hy = np.empty(n_hid)
-        hz = np.empty(n_hid)
-        o = np.empty(n_out)
-        x_in = np.empty(n_in)
+        prm = params.copy()
+        if evo_off >= 0:
+            g = genomes[ep_genome[e]]
+            for i in range(evo_len):
+                prm[evo_off + i] = g[i]
+        fs = np.zeros(n_fstate)
+        ist = np.zeros(n_istate, dtype=np.int64)
+        x_in = np.empty(n_xin)
+        wheels = np.zeros(2)
+        trail = np.zeros((lag + 1, 2))
         sv = np.zeros(N_SENSORS)
         vals = np.empty(N_RAYS)
         ir = np.empty(4)
         near_buf = np.empty(max_cand, dtype=np.int64)
-        ctrnn_reset(g, n_in, n_hid, n_out, rate, hy, hz, o)
+        program_reset(nodes, prm, fs, ist)
 
         l0 = light_start[s]
         n_l = light_start[s + 1] - l0
@@ -237,9 +261,14 @@ def run_kernel(
         th = start[s, 2]
         vl_prev = 0.0
         vr_prev = 0.0
-        gx = goal[s, 0]
-        gy = goal[s, 1]
+        phase = 0
+        n_ph = n_phases[s]
+        layer = region_shape[s, 0] * region_shape[s, 1]
+        gx = waypoints[s, 0, 0]
+        gy = waypoints[s, 0, 1]
         dmin = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
+        for q in range(ph_min.shape[1]):
+            ph_min[e, q] = np.nan
         status = TIME_EXPIRED
         n_coll = 0
         t_used = steps
@@ -301,27 +330,41 @@ def run_kernel(
                 if latch[side] > 0:
                     latch[side] -= 1
             near = 0.0
-            if not np.isnan(tx) and not near_lost:
-                if (x - tx) ** 2 + (y - ty) ** 2 <= p[P_NEAR_RANGE] ** 2:
-                    near = 1.0
-                    near_seen = True
-                elif near_seen:
-                    near_lost = True
+            if not np.isnan(tx):
+                if near_seen and lag > 0:  # the found teammate follows the robot's trail
+                    tx = trail[(t + 1) % (lag + 1), 0]
+                    ty = trail[(t + 1) % (lag + 1), 1]
+                if not near_lost:
+                    if (x - tx) ** 2 + (y - ty) ** 2 <= p[P_NEAR_RANGE] ** 2:
+                        near = 1.0
+                        if not near_seen:
+                            near_seen = True
+                            for q in range(lag + 1):
+                                trail[q, 0] = tx
+                                trail[q, 1] = ty
+                    elif near_seen:
+                        near_lost = True
             sv[6] = near
             if t < traj.shape[1] and e < n_rec:
                 for k in range(N_SENSORS):
                     sens_log[e, t, k] = sv[k]
             # --- controller ---
-            for j in range(n_in):
-                x_in[j] = sv[inp_idx[j]]
-            ctrnn_step(g, n_in, n_hid, n_out, rate, hy, hz, o, x_in, jbot)
+            leaf = program_step(nodes, links, prm, fs, ist, sv, x_in, wheels, jbot)
+            if e < n_rec and t < leaf_log.shape[1]:
+                leaf_log[e, t] = leaf
+            ph_steps[e, phase] += 1
+            if root_arb:
+                if (valid[phase] >> ist[root_slot]) & 1:
+                    ph_valid[e, phase] += 1
+                else:
+                    ph_invalid[e, phase] += 1
             # --- actuators: move with the previous step's speeds ---
             vl = vl_prev * (1.0 + wheel_noise * normal(rng, spare))
             vr = vr_prev * (1.0 + wheel_noise * normal(rng, spare))
             vl = min(max(vl, -max_speed), max_speed)
             vr = min(max(vr, -max_speed), max_speed)
-            vl_prev = (o[0] - 0.5) * 2.0 * max_speed
-            vr_prev = (o[1] - 0.5) * 2.0 * max_speed
+            vl_prev = (wheels[0] - 0.5) * 2.0 * max_speed
+            vr_prev = (wheels[1] - 0.5) * 2.0 * max_speed
             v = 0.5 * (vl + vr)
             x += DT * v * cos_t
             y += DT * v * sin_t
@@ -338,16 +381,30 @@ def run_kernel(
                 traj[e, t, 0] = x
                 traj[e, t, 1] = y
                 traj[e, t, 2] = th
+            if lag > 0:
+                trail[t % (lag + 1), 0] = x
+                trail[t % (lag + 1), 1] = y
             # --- fitness bookkeeping ---
             d = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
             dmin = min(dmin, d)
+            ph_min[e, phase] = dmin
             if touched:
                 n_coll += 1
                 if end_on_coll:
                     status = COLLIDED
                     t_used = t + 1
                     break
-            lab = _region(region_geom, region_shape, region_outside, region_start, region_labels, s, x, y)
+            lab = _region(
+                region_geom, region_shape, region_outside, region_start, region_labels, s, x, y, phase * layer
+            )
+            advance = (lab == REGION_ADVANCE) or (near > 0.0 and phase == phase_on_near[s])
+            if advance and phase + 1 < n_ph:
+                phase += 1
+                gx = waypoints[s, phase, 0]
+                gy = waypoints[s, phase, 1]
+                dmin = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
+                ph_min[e, phase] = dmin
+                continue
             if lab == REGION_GOAL:
                 status = REACHED_GOAL
                 t_used = t + 1
@@ -364,34 +421,46 @@ def run_kernel(
         out_final[e] = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
         out_min[e] = dmin
         out_coll[e] = n_coll
+        out_phase[e] = phase
 
 
 @dataclass
 class Recording:
-    """Poses (E_rec, T, 3; NaN after the end) and sensor values (E_rec, T, 7) of the first episodes."""
+    """Poses (E_rec, T, 3; NaN after the end), sensor values (E_rec, T, 7) and the active primitive's program
+    row (E_rec, T; -1 after the end) of the first episodes."""
 
     poses: np.ndarray
     sensors: np.ndarray
+    leaves: np.ndarray
+
+
+def ctrnn_program(inputs: list[int] | np.ndarray, hidden: int) -> Program:
+    """A single evolved CTRNN driving the wheels: the program of a behaviour primitive under evolution."""
+    from hevo.program import KIND_PRIMITIVE, Node, compile_program
+
+    return compile_program(Node("primitive", KIND_PRIMITIVE, [int(i) for i in inputs], hidden))
 
 
 def simulate(
     genomes: np.ndarray,
     batch: SampleBatch,
     *,
-    inputs: list[int] | np.ndarray,
-    hidden: int,
+    program: Program,
     steps: int,
     params: SimParams = SimParams(),
+    valid: np.ndarray | None = None,
     pairs: tuple[np.ndarray, np.ndarray] | None = None,
     record: int = 0,
 ) -> tuple[Outcomes, Recording | None]:
-    """Evaluate every genome on every sample (or on the given (genome, sample) pairs).
+    """Evaluate every genome (written into the program's evolving node) on every sample, or on the given
+    (genome, sample) pairs.  `valid[phase]` is the bit mask of the root arbitrator's children that are valid in
+    that phase (derived fitness).
 
     Returns per-episode outcomes in genome-major order (episode = g * S + s) for the full cross product.
     """
     genomes = np.ascontiguousarray(np.atleast_2d(genomes), dtype=np.float64)
-    inp = np.asarray(inputs, dtype=np.int64)
-    layout = np.array([len(inp), hidden, 2], dtype=np.int64)
+    if program.evolve_offset >= 0 and genomes.shape[1] != program.evolve_length:
+        raise ValueError(f"genomes have {genomes.shape[1]} genes, the evolving node needs {program.evolve_length}")
     n_s = batch.size
     if pairs is None:
         ep_g = np.repeat(np.arange(genomes.shape[0], dtype=np.int64), n_s)
@@ -401,6 +470,7 @@ def simulate(
     n_e = ep_g.shape[0]
     tab = default_ir_table()
     grid = batch.grid()
+    vmask = np.zeros(MAX_PHASES, dtype=np.int64) if valid is None else np.asarray(valid, dtype=np.int64)
     out = Outcomes(
         steps=np.zeros(n_e, dtype=np.int64),
         status=np.zeros(n_e, dtype=np.int64),
@@ -409,17 +479,32 @@ def simulate(
         collisions=np.zeros(n_e, dtype=np.int64),
         sample=ep_s,
         genome=ep_g,
+        phase=np.zeros(n_e, dtype=np.int64),
+        phase_steps=np.zeros((n_e, MAX_PHASES), dtype=np.int64),
+        phase_min_dist=np.zeros((n_e, MAX_PHASES)),
+        phase_valid=np.zeros((n_e, MAX_PHASES), dtype=np.int64),
+        phase_invalid=np.zeros((n_e, MAX_PHASES), dtype=np.int64),
     )
     n_rec = min(record, n_e)
-    traj = np.zeros((n_rec, steps if n_rec else 0, 3))
-    sens = np.zeros((n_rec, steps if n_rec else 0, N_SENSORS))
+    t_rec = steps if n_rec else 0
+    traj = np.zeros((n_rec, t_rec, 3))
+    sens = np.zeros((n_rec, t_rec, N_SENSORS))
+    leaves = np.full((n_rec, t_rec), -1, dtype=np.int64)
+    prog = program
     run_kernel(
-        genomes, ep_g, ep_s, layout, inp, steps,
+        prog.nodes, prog.links, prog.params, prog.evolve_offset, prog.evolve_length, prog.n_fstate,
+        prog.n_istate, max_inputs(prog), vmask,
+        genomes, ep_g, ep_s, steps,
         batch.rects, grid.origin, grid.shape, grid.cell_base, grid.cell_start, grid.items,
-        batch.start, batch.goal, batch.region_geom, batch.region_shape, batch.region_outside,
-        batch.region_start, batch.region_labels, batch.lights, batch.light_start, batch.teammate,
+        batch.start, batch.waypoints, batch.region_geom, batch.region_shape, batch.region_outside,
+        batch.region_start, batch.region_labels, batch.n_phases, batch.phase_on_near,
+        batch.lights, batch.light_start, batch.teammate,
         batch.ir_rows, batch.ir_offsets, batch.seeds,
         tab.distances_cm, tab.avg, tab.ref, tab.std, params.to_array(),
-        out.steps, out.status, out.final_dist, out.min_dist, out.collisions, traj, sens,
+        out.steps, out.status, out.final_dist, out.min_dist, out.collisions, out.phase, out.phase_steps,
+        out.phase_min_dist, out.phase_valid, out.phase_invalid, traj, sens, leaves,
     )  # fmt: skip
-    return out, (Recording(traj, sens) if n_rec else None)
+    if n_rec:
+        for e in range(n_rec):
+            leaves[e, out.steps[e] :] = -1
+    return out, (Recording(traj, sens, leaves) if n_rec else None)

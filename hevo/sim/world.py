@@ -33,8 +33,10 @@ SENSORS = (
 IR_ANGLES_DEG = (-17.0, -90.0, 90.0, 17.0)
 ACTUATORS = ("wheel_left", "wheel_right")
 
-# Region labels: what entering a region means for the sample.
-REGION_NEUTRAL, REGION_GOAL, REGION_WRONG = 0, 1, 2
+# Region labels: what entering a region means for the sample.  ADVANCE moves a task in phases (rescue: room,
+# maze, return) to its next phase; each phase has its own layer of labels.
+REGION_NEUTRAL, REGION_GOAL, REGION_WRONG, REGION_ADVANCE = 0, 1, 2, 3
+MAX_PHASES = 4
 
 # Episode outcome status
 TIME_EXPIRED, REACHED_GOAL, COLLIDED, WRONG_WAY = 0, 1, 2, 3
@@ -47,13 +49,17 @@ class SampleBatch:
     rects: np.ndarray  # (N, 4) x0, y0, x1, y1
     rect_start: np.ndarray  # (S+1,)
     start: np.ndarray  # (S, 3) x, y, heading
-    goal: np.ndarray  # (S, 2) point the fitness measures distance to
+    goal: np.ndarray  # (S, 2) point the fitness measures distance to (phase 0)
     goal_dist: np.ndarray  # (S,) D of the fitness functions
     region_geom: np.ndarray  # (S, 4) x0, y0, cell width, cell height
     region_shape: np.ndarray  # (S, 2) nx, ny
     region_outside: np.ndarray  # (S,) label outside the map
-    region_start: np.ndarray  # (S,) offset of the sample's labels (row-major, y then x)
+    region_start: np.ndarray  # (S,) offset of the sample's labels (phase-major, then row-major y, x)
     region_labels: np.ndarray  # (M,) int8
+    n_phases: np.ndarray  # (S,) layers of region labels
+    waypoints: np.ndarray  # (S, MAX_PHASES, 2) the point each phase measures distance to
+    waypoint_dist: np.ndarray  # (S, MAX_PHASES) D_i: from the previous waypoint (or the start) to this one
+    phase_on_near: np.ndarray  # (S,) the phase that ends when the near-robot sensor fires (-1: none)
     lights: np.ndarray  # (L, 2) positions of the lights active in each sample
     light_start: np.ndarray  # (S+1,)
     teammate: np.ndarray  # (S, 2), NaN when there is none
@@ -86,6 +92,8 @@ class SampleBuilder:
         region_geom: tuple[float, float, float, float],
         region_labels: np.ndarray,
         region_outside: int,
+        waypoints: list[tuple[float, float]] | None = None,
+        phase_on_near: int = -1,
         lights: np.ndarray | None = None,
         teammate: tuple[float, float] | None = None,
         ir_rows: np.ndarray,
@@ -104,7 +112,20 @@ class SampleBuilder:
         light_start = np.zeros(s + 1, dtype=np.int64)
         region_start = np.zeros(s, dtype=np.int64)
         total = 0
+        waypoints = np.zeros((s, MAX_PHASES, 2))
+        waypoint_dist = np.ones((s, MAX_PHASES))
+        n_phases = np.zeros(s, dtype=np.int64)
         for i, r in enumerate(rows):
+            lab = np.asarray(r["region_labels"])
+            n_phases[i] = 1 if lab.ndim == 2 else lab.shape[0]
+            wps = r["waypoints"] if r["waypoints"] is not None else [r["goal"]]
+            if len(wps) != n_phases[i] or n_phases[i] > MAX_PHASES:
+                raise ValueError(f"{len(wps)} waypoints for {n_phases[i]} phases (at most {MAX_PHASES})")
+            prev = r["start"][:2]
+            for q, w in enumerate(wps):
+                waypoints[i, q] = w
+                waypoint_dist[i, q] = max(float(np.hypot(w[0] - prev[0], w[1] - prev[1])), 1e-9)
+                prev = w
             rect_start[i + 1] = rect_start[i] + len(r["rects"])
             n_l = 0 if r["lights"] is None else len(r["lights"])
             light_start[i + 1] = light_start[i] + n_l
@@ -118,10 +139,14 @@ class SampleBuilder:
             goal=np.array([r["goal"] for r in rows], dtype=np.float64),
             goal_dist=np.array([r["goal_dist"] for r in rows], dtype=np.float64),
             region_geom=np.array([r["region_geom"] for r in rows], dtype=np.float64),
-            region_shape=np.array([r["region_labels"].shape[::-1] for r in rows], dtype=np.int64),
+            region_shape=np.array([r["region_labels"].shape[-1:-3:-1] for r in rows], dtype=np.int64),
             region_outside=np.array([r["region_outside"] for r in rows], dtype=np.int8),
             region_start=region_start,
             region_labels=np.concatenate([r["region_labels"].ravel() for r in rows]).astype(np.int8),
+            n_phases=n_phases,
+            waypoints=waypoints,
+            waypoint_dist=waypoint_dist,
+            phase_on_near=np.array([r["phase_on_near"] for r in rows], dtype=np.int64),
             lights=np.concatenate(lights).astype(np.float64) if lights else np.zeros((0, 2)),
             light_start=light_start,
             teammate=np.array(

@@ -1,0 +1,313 @@
+"""A controller tree compiled to one flat program, and the one definition of how it steps.
+
+A tree of behaviour arbitrators and behaviour primitives (paper §3, Fig. 1) becomes three arrays that numba
+kernels and the C generator both read:
+
+    nodes  int64 (N, NCOL)  one row per node *instance*, in depth-first pre-order (root = row 0), so the
+                            subtree of node n is rows n .. nodes[n, K_END] - 1
+    links  int64 (M,)       the sensor indices each node reads and the node rows of each arbitrator's children
+    params float64 (P,)     every CTRNN genome and every preprogrammed behaviour's arguments, at K_PARAM
+
+A node reused under two arbitrators (Follow Wall under Solve Maze and Return to Room) is two instances with
+their own state.  Per-episode state is a float array (CTRNN rate, y, z, o) and an int array (istate[0] = the
+row of the locking behaviour holding control or -1; one slot per arbitrator = its active child; two per
+preprogrammed behaviour = segment and step within it).
+
+Semantics, defined here once (REFERENCE.md §3, paper §3 and §6):
+
+- An arbitrator picks the child whose output was highest at the *previous* step (first maximum on ties; all
+  outputs are 0 after a reset, so the first child starts), then steps its own CTRNN on this step's inputs.
+- A child that becomes active is reset, with its whole subtree; only the active path is stepped.
+- A locking preprogrammed behaviour (turn 90 degrees) holds control until its script ends: while it runs every
+  arbitrator above it keeps integrating its inputs, but its choice is ignored.  When the script ends the lock
+  is released and the behaviour rewinds, so choosing it again starts a new turn.
+- Each node reads only its own sensors.  A primitive's two outputs are wheel commands in [0, 1] (0.5 = stop).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numba as nb
+import numpy as np
+
+from hevo.ctrnn import Layout, ctrnn_reset, ctrnn_step
+from hevo.sim.jitopts import FASTMATH
+
+# node kinds
+KIND_PRIMITIVE, KIND_ARBITRATOR, KIND_PREPROGRAMMED = 0, 1, 2
+# preprogrammed behaviours: a linear reflex of the node's inputs (follow wall, move forward), a timed
+# motion script (turn 90 degrees, locking)
+PP_NONE, PP_LINEAR, PP_SCRIPT = 0, 1, 2
+# columns of `nodes`
+K_KIND, K_NIN, K_NHID, K_NOUT, K_IN, K_CHILD, K_PARAM, K_FSTATE, K_ISTATE, K_END, K_PP, K_LOCKING = range(12)
+NCOL = 12
+
+
+@dataclass
+class Node:
+    """One node of a trained tree, as the compiler takes it."""
+
+    name: str
+    kind: int
+    inputs: list[int]  # sensor indices (hevo.sim.world.SENSORS)
+    hidden: int = 0
+    children: list[Node] = field(default_factory=list)
+    params: np.ndarray | None = None  # CTRNN genome or preprogrammed arguments; None = the genome under evolution
+    pp: int = PP_NONE
+    locking: bool = False
+
+    @property
+    def n_outputs(self) -> int:
+        return len(self.children) if self.kind == KIND_ARBITRATOR else 2
+
+    def param_length(self) -> int:
+        if self.kind == KIND_PREPROGRAMMED:
+            return 0 if self.params is None else len(self.params)
+        return Layout(len(self.inputs), self.hidden, self.n_outputs).genome_length
+
+
+@dataclass
+class Program:
+    nodes: np.ndarray
+    links: np.ndarray
+    params: np.ndarray
+    names: list[str]  # per row: the node's path from the root, "rescue/solve-maze/turn-left"
+    n_fstate: int
+    n_istate: int
+    evolve_offset: int = -1  # where the genome under evolution goes in `params` (-1: none)
+    evolve_length: int = 0
+
+    @property
+    def size(self) -> int:
+        return self.nodes.shape[0]
+
+    def with_genome(self, genome: np.ndarray) -> np.ndarray:
+        """The parameter array with `genome` written into the evolving node's block."""
+        p = self.params.copy()
+        if self.evolve_offset >= 0:
+            p[self.evolve_offset : self.evolve_offset + self.evolve_length] = genome
+        return p
+
+
+def compile_program(root: Node) -> Program:
+    """Lay out the tree depth-first; at most one node may be the one under evolution (params None)."""
+    rows: list[list[int]] = []
+    links: list[int] = []
+    params: list[np.ndarray] = []
+    names: list[str] = []
+    counters = {"p": 0, "f": 0, "i": 1}
+    evolving: list[tuple[int, int]] = []
+
+    def visit(node: Node, path: str) -> int:
+        row = len(rows)
+        rows.append([0] * NCOL)
+        names.append(f"{path}/{node.name}" if path else node.name)
+        r = rows[row]
+        n_in = len(node.inputs)
+        r[K_KIND], r[K_NIN], r[K_NHID], r[K_NOUT] = node.kind, n_in, node.hidden, node.n_outputs
+        r[K_IN] = len(links)
+        links.extend(node.inputs)
+        length = node.param_length()
+        r[K_PARAM] = counters["p"]
+        if node.params is None and node.kind != KIND_PREPROGRAMMED:
+            evolving.append((counters["p"], length))
+            params.append(np.zeros(length))
+        else:
+            p = np.asarray(node.params if node.params is not None else [], dtype=np.float64)
+            if p.shape != (length,):
+                raise ValueError(f"node {names[row]}: {p.shape[0]} parameters, expected {length}")
+            params.append(p)
+        counters["p"] += length
+        r[K_PP], r[K_LOCKING] = node.pp, int(node.locking)
+        if node.kind != KIND_PREPROGRAMMED:
+            r[K_FSTATE] = counters["f"]
+            counters["f"] += 3 * node.hidden + node.n_outputs
+        r[K_ISTATE] = counters["i"]
+        counters["i"] += 1 if node.kind == KIND_ARBITRATOR else (2 if node.kind == KIND_PREPROGRAMMED else 0)
+        if node.kind == KIND_ARBITRATOR:
+            if len(node.children) < 2:
+                raise ValueError(f"arbitrator {names[row]} needs at least two children")
+            r[K_CHILD] = len(links)
+            slot = len(links)
+            links.extend([0] * len(node.children))
+            for i, ch in enumerate(node.children):
+                links[slot + i] = visit(ch, names[row])
+        r[K_END] = len(rows)
+        return row
+
+    visit(root, "")
+    if len(evolving) > 1:
+        raise ValueError("only one node can be under evolution at a time")
+    prog = Program(
+        nodes=np.array(rows, dtype=np.int64).reshape(-1, NCOL),
+        links=np.array(links, dtype=np.int64),
+        params=np.concatenate(params) if params else np.zeros(0),
+        names=names,
+        n_fstate=max(counters["f"], 1),
+        n_istate=counters["i"],
+    )
+    if evolving:
+        prog.evolve_offset, prog.evolve_length = evolving[0]
+    return prog
+
+
+# ---------------------------------------------------------------- stepping (numba; the C mirrors this)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _reset_node(nodes, params, n, fs, ist):
+    k = nodes[n, K_KIND]
+    if k == KIND_PREPROGRAMMED:
+        s = nodes[n, K_ISTATE]
+        ist[s] = 0
+        ist[s + 1] = 0
+        return
+    a, b, c = nodes[n, K_NIN], nodes[n, K_NHID], nodes[n, K_NOUT]
+    p0 = nodes[n, K_PARAM]
+    g = params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
+    f = nodes[n, K_FSTATE]
+    ctrnn_reset(
+        g, a, b, c, fs[f : f + b], fs[f + b : f + 2 * b], fs[f + 2 * b : f + 3 * b], fs[f + 3 * b : f + 3 * b + c]
+    )
+    if k == KIND_ARBITRATOR:
+        ist[nodes[n, K_ISTATE]] = -1
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def reset_subtree(nodes, params, n, fs, ist):
+    for m in range(n, nodes[n, K_END]):
+        _reset_node(nodes, params, m, fs, ist)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def program_reset(nodes, params, fs, ist):
+    """Start of a sample: every node reset, nothing locked."""
+    reset_subtree(nodes, params, 0, fs, ist)
+    ist[0] = -1
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot):
+    a, b, c = nodes[n, K_NIN], nodes[n, K_NHID], nodes[n, K_NOUT]
+    i0 = nodes[n, K_IN]
+    for j in range(a):
+        xin[j] = sv[links[i0 + j]]
+    p0 = nodes[n, K_PARAM]
+    g = params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
+    f = nodes[n, K_FSTATE]
+    ctrnn_step(
+        g, a, b, c, fs[f : f + b], fs[f + b : f + 2 * b], fs[f + 2 * b : f + 3 * b],
+        fs[f + 3 * b : f + 3 * b + c], xin[:a], jbot,
+    )  # fmt: skip
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _step_preprogrammed(nodes, links, params, n, ist, sv, wheels):
+    p0 = nodes[n, K_PARAM]
+    if nodes[n, K_PP] == PP_LINEAR:
+        # params: bias_l, bias_r, then the weights of each input on the left and on the right wheel
+        a = nodes[n, K_NIN]
+        i0 = nodes[n, K_IN]
+        wl = params[p0]
+        wr = params[p0 + 1]
+        for j in range(a):
+            x = sv[links[i0 + j]]
+            wl += params[p0 + 2 + j] * x
+            wr += params[p0 + 2 + a + j] * x
+        wheels[0] = min(max(wl, 0.0), 1.0)
+        wheels[1] = min(max(wr, 0.0), 1.0)
+        return
+    # PP_SCRIPT: params: n_segments, then (left, right, steps) per segment
+    s = nodes[n, K_ISTATE]
+    seg = ist[s]
+    q = p0 + 1 + 3 * seg
+    wheels[0] = params[q]
+    wheels[1] = params[q + 1]
+    if nodes[n, K_LOCKING] != 0:
+        ist[0] = n
+    ist[s + 1] += 1
+    if ist[s + 1] >= int(params[q + 2]):
+        ist[s] = seg + 1
+        ist[s + 1] = 0
+        if ist[s] >= int(params[p0]):  # script done: release the lock and rewind
+            ist[s] = 0
+            if ist[0] == n:
+                ist[0] = -1
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
+    """One control cycle from sensor vector `sv`: writes the wheel commands, returns the row of the primitive
+    that produced them (the active leaf)."""
+    locked = ist[0] >= 0
+    n = 0
+    while True:
+        k = nodes[n, K_KIND]
+        if k == KIND_ARBITRATOR:
+            c = nodes[n, K_NOUT]
+            b = nodes[n, K_NHID]
+            slot = nodes[n, K_ISTATE]
+            if locked:
+                choice = ist[slot]
+            else:
+                o0 = nodes[n, K_FSTATE] + 3 * b
+                choice = 0
+                best = fs[o0]
+                for i in range(1, c):
+                    if fs[o0 + i] > best:
+                        best = fs[o0 + i]
+                        choice = i
+            _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot)
+            child = links[nodes[n, K_CHILD] + choice]
+            if choice != ist[slot]:
+                reset_subtree(nodes, params, child, fs, ist)
+                ist[slot] = choice
+            n = child
+        elif k == KIND_PRIMITIVE:
+            _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot)
+            o0 = nodes[n, K_FSTATE] + 3 * nodes[n, K_NHID]
+            wheels[0] = fs[o0]
+            wheels[1] = fs[o0 + 1]
+            return n
+        else:
+            _step_preprogrammed(nodes, links, params, n, ist, sv, wheels)
+            return n
+
+
+def max_inputs(prog: Program) -> int:
+    return int(max(1, prog.nodes[:, K_NIN].max()))
+
+
+class Controller:
+    """A compiled tree stepped from Python (tests, the off-board runner); kernels call `program_step`."""
+
+    def __init__(self, prog: Program, genome: np.ndarray | None = None, jbot_compat: bool = True):
+        self.prog = prog
+        self.params = prog.with_genome(genome) if genome is not None else prog.params.copy()
+        self.jbot_compat = jbot_compat
+        self.fs = np.zeros(prog.n_fstate)
+        self.ist = np.zeros(prog.n_istate, dtype=np.int64)
+        self.xin = np.zeros(max_inputs(prog))
+        self.wheels = np.zeros(2)
+        self.reset()
+
+    def reset(self) -> None:
+        program_reset(self.prog.nodes, self.params, self.fs, self.ist)
+
+    def step(self, sensors: np.ndarray) -> tuple[np.ndarray, str]:
+        """Wheel commands in [0, 1] and the path of the active primitive."""
+        sv = np.ascontiguousarray(sensors, dtype=np.float64)
+        p = self.prog
+        leaf = program_step(
+            p.nodes, p.links, self.params, self.fs, self.ist, sv, self.xin, self.wheels, self.jbot_compat
+        )
+        return self.wheels.copy(), p.names[leaf]
+
+    def active_child(self, row: int = 0) -> int:
+        """Index of the active child of the arbitrator at `row` (-1 before its first step)."""
+        return int(self.ist[self.prog.nodes[row, K_ISTATE]])
+
+    @property
+    def locked(self) -> bool:
+        return bool(self.ist[0] >= 0)
