@@ -51,28 +51,100 @@ def _with_overrides(node: NodeConfig, path: str, **over: int | None) -> NodeConf
         raise ConfigError(f"{path}: command-line override rejected: {exc}") from None
 
 
+def _progress_columns() -> tuple:
+    return (
+        TextColumn("{task.fields[node]} run {task.fields[run]}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("best {task.fields[best]:.3f} mean {task.fields[mean]:.3f}"),
+        TextColumn("{task.fields[rate]:.2f} M steps/s"),
+        TimeRemainingColumn(),
+    )
+
+
+def _reporter(bar: Progress, node: NodeConfig):
+    """A progress callback for `evolve_run` that drives one bar over all runs of `node`."""
+    ev = node.evolution
+    task = bar.add_task(node.name, total=ev.runs * ev.generations, node=node.name, run=0, best=0.0, mean=0.0, rate=0.0)
+
+    def report(run, gen, state, rate):
+        bar.update(
+            task, completed=run * ev.generations + gen, run=run, best=state.history["best"][-1],
+            mean=state.history["mean"][-1], rate=rate / 1e6,
+        )  # fmt: skip
+        if not console.is_terminal and gen == ev.generations:
+            console.print(f"{node.name} run {run}: best fitness {state.best_fitness:.4f}")
+
+    return report
+
+
 @main.command()
 @click.argument("config", type=click.Path(dir_okay=False))
-@click.option("--runs", type=int, help="evolutionary runs (default from the config: 10)")
+@click.option("--runs", type=int, help="evolutionary runs per node (default from the config: 10)")
 @click.option("--generations", type=int, help="generations per run")
 @click.option("--population", type=int, help="genomes per generation")
 @click.option("--samples", type=int, help="samples per genome and generation")
 @click.option("--seed", type=int, help="master seed")
-@click.option("--out", type=click.Path(file_okay=False), help="result directory (default runs/NODE)")
+@click.option("--out", type=click.Path(file_okay=False), help="node file: result directory (default runs/NODE)")
+@click.option("--from", "start", metavar="NODE", help="tree file: re-evolve NODE and every node above it")
+@click.option("--only", metavar="NODE", help="tree file: evolve NODE only (its children must be done)")
 @click.option("--threads", type=int, help="compiled-kernel threads (default: all cores)")
-def evolve(config, runs, generations, population, samples, seed, out, threads) -> None:
-    """Evolve the node in CONFIG; re-running with the same --out resumes where it stopped."""
+def evolve(config, runs, generations, population, samples, seed, out, start, only, threads) -> None:
+    """Evolve a tree (TREE.yaml: every node bottom-up, cached) or a single node (NODE.yaml).
+
+    Re-running resumes where it stopped; in a tree only missing or stale nodes are evolved.
+    """
+    over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
+    try:
+        _threads(threads)
+        from hevo.tree import is_tree_file
+
+        tree_file = is_tree_file(config)
+        if tree_file and out:
+            raise ConfigError("--out is for a node file; a tree names its directories (`results:`, `work:`)")
+        if not tree_file and (start or only):
+            raise ConfigError(f"{config}: --from and --only need a tree file (with `nodes:`)")
+    except ConfigError as exc:
+        _fail(str(exc))
+    if tree_file:
+        _evolve_tree(config, over, start, only)
+    else:
+        _evolve_node(config, over, out)
+
+
+def _evolve_tree(config: str, over: dict, start: str | None, only: str | None) -> None:
+    from hevo.pipeline import evolve_tree, with_overrides
+    from hevo.tree import load_tree
+
+    t_start = time.perf_counter()
+    try:
+        tree = with_overrides(load_tree(config), **over)
+        with Progress(*_progress_columns(), console=console, transient=False) as bar:
+
+            def announce(name: str, msg: str) -> None:
+                bar.console.print(f"[bold]{name}[/]: {msg}")
+
+            evolved = evolve_tree(
+                tree, only=only, start=start, announce=announce,
+                progress_for=lambda name: _reporter(bar, tree.nodes[name]),
+            )  # fmt: skip
+    except ConfigError as exc:
+        _fail(str(exc))
+    console.print(
+        f"{len(evolved)} node(s) evolved in {time.perf_counter() - t_start:.1f} s; results in {tree.results_dir}; "
+        f"next: hevo status {config}"
+    )
+
+
+def _evolve_node(config: str, over: dict, out: str | None) -> None:
+    from hevo.evaluate import Subject
     from hevo.evolve import evolve_run, prepare_output
 
     try:
-        node = _with_overrides(
-            load_node(config), config, runs=runs, generations=generations, population=population,
-            samples=samples, seed=seed,
-        )  # fmt: skip
-        _threads(threads)
+        node = _with_overrides(load_node(config), config, **over)
         out_dir = Path(out) if out else Path("runs") / node.name
         prepare_output(node, out_dir)
-        task = node.make_task()
+        subject = Subject.primitive(node)
     except ConfigError as exc:
         _fail(str(exc))
     ev = node.evolution
@@ -80,34 +152,47 @@ def evolve(config, runs, generations, population, samples, seed, out, threads) -
         f"[bold]{node.name}[/]: task {node.task}, {len(node.inputs)}-{node.hidden}-2 CTRNN, {ev.runs} runs x "
         f"{ev.generations} generations, {ev.population} genomes x {ev.samples} samples -> {out_dir}"
     )
-    columns = (
-        TextColumn("run {task.fields[run]}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("best {task.fields[best]:.3f} mean {task.fields[mean]:.3f}"),
-        TextColumn("{task.fields[rate]:.2f} M steps/s"),
-        TimeRemainingColumn(),
-    )
     t_start = time.perf_counter()
-    with Progress(*columns, console=console, transient=False) as bar:
-        total = bar.add_task("evolve", total=ev.runs * ev.generations, run=0, best=0.0, mean=0.0, rate=0.0)
+    with Progress(*_progress_columns(), console=console, transient=False) as bar:
+        report = _reporter(bar, node)
         for r in range(ev.runs):
-
-            def report(run, gen, state, rate, r=r):
-                bar.update(
-                    total,
-                    completed=r * ev.generations + gen,
-                    run=run,
-                    best=state.history["best"][-1],
-                    mean=state.history["mean"][-1],
-                    rate=rate / 1e6,
-                )
-
-            state = evolve_run(node, task, r, out_dir, progress=report)
-            bar.update(total, completed=(r + 1) * ev.generations, run=r)
-            if not console.is_terminal:
-                console.print(f"run {r}: generation {state.generation}, best fitness {state.best_fitness:.4f}")
+            evolve_run(subject, r, out_dir, progress=report)
     console.print(f"done in {time.perf_counter() - t_start:.1f} s; next: hevo posteval {out_dir}")
+
+
+@main.command()
+@click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
+@click.option("--json", "as_json", is_flag=True, help="print the status as one JSON object")
+def status(tree_file, as_json) -> None:
+    """Show each node of a tree: done / running / stale / missing, and its best solve rate."""
+    from dataclasses import asdict
+
+    from hevo.pipeline import Resolver
+    from hevo.tree import load_tree
+
+    try:
+        tree = load_tree(tree_file)
+        res = Resolver(tree)
+        rows = [res.status(n) for n in tree.order()]
+    except ConfigError as exc:
+        _fail(str(exc))
+    if as_json:
+        click.echo(json.dumps({"tree": tree.name, "root": tree.root, "nodes": [asdict(r) for r in rows]}))
+        return
+    table = Table(title=f"{tree.name} ({tree_file}), children before parents")
+    for col in ("node", "kind", "state", "detail", "best solved", "mean solved"):
+        table.add_column(col)
+    colour = {"done": "green", "running": "cyan", "stale": "yellow", "missing": "red"}
+
+    def pct(v: float | None) -> str:
+        return "" if v is None else f"{100 * v:.1f} %"
+
+    for r in rows:
+        table.add_row(
+            r.name, r.kind, f"[{colour[r.state]}]{r.state}[/]", r.detail, pct(r.best_solve_rate),
+            pct(r.mean_solve_rate),
+        )  # fmt: skip
+    Console().print(table)
 
 
 @main.command()

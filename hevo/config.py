@@ -12,10 +12,11 @@ import re
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from hevo.sim.world import ACTUATORS, SENSORS
+from hevo.sim.world import ACTUATORS, MAX_PHASES, SENSORS
 from hevo.tasks import TASKS, Task
 from hevo.tasks.maze import MazeFileError
 
@@ -60,15 +61,19 @@ NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
 
 
 class NodeConfig(_Strict):
-    """One evolved behaviour primitive: a CTRNN from `inputs` through `hidden` neurons to the wheels."""
+    """One evolved node: a CTRNN from `inputs` through `hidden` neurons to the wheels (behaviour primitive) or
+    to one output per child (behaviour arbitrator; the highest output picks the active child)."""
 
     name: str
-    kind: Literal["evolved-primitive"] = "evolved-primitive"
+    kind: Literal["evolved-primitive", "evolved-arbitrator"] = "evolved-primitive"
     task: str
     task_options: dict[str, Any] = Field(default_factory=dict)
     inputs: list[str] = Field(min_length=1)
     hidden: int = Field(10, ge=1, le=64)
     outputs: list[str] = Field(default_factory=lambda: list(ACTUATORS))
+    children: list[str] = Field(default_factory=list)
+    fitness: Literal["task", "derived"] = "task"
+    valid: dict[str, list[str]] = Field(default_factory=dict)  # derived fitness: task phase -> valid children
     steps: int | None = Field(None, ge=1)
     ctrnn: CTRNNOptions = Field(default_factory=CTRNNOptions)
     evolution: Evolution = Field(default_factory=Evolution)
@@ -105,7 +110,47 @@ class NodeConfig(_Strict):
             raise ValueError(f"a behaviour primitive drives {list(ACTUATORS)}")
         return v
 
+    @model_validator(mode="after")
+    def _shape(self) -> NodeConfig:
+        if self.kind == "evolved-arbitrator":
+            if len(self.children) < 2:
+                raise ValueError("an evolved-arbitrator needs at least two children")
+            if len(set(self.children)) != len(self.children):
+                raise ValueError("children: a child is listed twice")
+        elif self.children:
+            raise ValueError("children: only an evolved-arbitrator has children")
+        if self.fitness == "derived":
+            if self.kind != "evolved-arbitrator":
+                raise ValueError("fitness: derived fitness rewards an arbitrator's choices; this node has none")
+            phases = TASKS[self.task].phases if self.task in TASKS else ()
+            if set(self.valid) != set(phases):
+                raise ValueError(
+                    f"valid: derived fitness needs the valid children of every phase of task {self.task!r}: "
+                    f"{', '.join(phases) or '(it has no phases)'}"
+                )
+            for phase, kids in self.valid.items():
+                bad = [k for k in kids if k not in self.children]
+                if bad or not kids:
+                    raise ValueError(f"valid.{phase}: expected some of the children {self.children}, got {kids}")
+        elif self.valid:
+            raise ValueError("valid: only used with fitness: derived")
+        return self
+
     # -- derived --
+    @property
+    def n_outputs(self) -> int:
+        return len(self.children) if self.kind == "evolved-arbitrator" else 2
+
+    def valid_masks(self) -> np.ndarray | None:
+        """Per task phase, the bit mask of valid children (derived fitness); None for task fitness."""
+        if self.fitness != "derived":
+            return None
+        masks = np.zeros(MAX_PHASES, dtype=np.int64)
+        for q, phase in enumerate(TASKS[self.task].phases):
+            for kid in self.valid[phase]:
+                masks[q] |= 1 << self.children.index(kid)
+        return masks
+
     @property
     def input_ids(self) -> list[int]:
         return [SENSORS.index(s) for s in self.inputs]

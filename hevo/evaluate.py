@@ -1,7 +1,9 @@
 """Evaluating genomes of one node on a set of samples — shared by evolution and post-evaluation.
 
-Random streams are keyed, never sequential: a sample is `SeedSequence(seed, spawn_key=(purpose, ...))`, so
-a run is a pure function of (config, seed) whatever the number of workers, threads or interruptions.
+What is evaluated is a `Subject`: the node's config and task, and the compiled program of the node's subtree
+(its trained children fixed, its own genome the one being varied).  Random streams are keyed, never
+sequential: a sample is `SeedSequence(seed, spawn_key=(purpose, ...))`, so a run is a pure function of
+(config, seed) whatever the number of workers, threads or interruptions.
 """
 
 from __future__ import annotations
@@ -11,9 +13,11 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from hevo.config import NodeConfig
+from hevo.program import Program
 from hevo.sim.kernel import Outcomes, Recording, ctrnn_program, simulate
 from hevo.sim.world import SampleBatch
 from hevo.tasks import Task
+from hevo.tasks.fitness import f_derived
 
 # spawn-key purposes
 SAMPLES, GA, INIT, POSTEVAL = 0, 1, 2, 3
@@ -23,18 +27,38 @@ def keyed(seed: int, *key: int) -> np.random.SeedSequence:
     return np.random.SeedSequence(seed, spawn_key=tuple(int(k) for k in key))
 
 
-def generation_samples(node: NodeConfig, task: Task, run: int, generation: int) -> SampleBatch:
+@dataclass
+class Subject:
+    """A node under evolution or post-evaluation, with everything needed to score one of its genomes."""
+
+    config: NodeConfig
+    task: Task
+    program: Program
+
+    @classmethod
+    def primitive(cls, config: NodeConfig) -> Subject:
+        """A stand-alone behaviour primitive (a single node file)."""
+        return cls(config, config.make_task(), ctrnn_program(config.input_ids, config.hidden))
+
+    @property
+    def genome_length(self) -> int:
+        return self.program.evolve_length
+
+
+def generation_samples(subject: Subject, run: int, generation: int) -> SampleBatch:
     """The samples every genome of this generation meets (common random numbers)."""
-    n = node.evolution.samples
-    seed = node.evolution.seed
+    ev = subject.config.evolution
+    task = subject.task
+    n = ev.samples
     return task.samples(
-        [keyed(seed, SAMPLES, run, generation, k) for k in range(n)], [k % task.n_configs for k in range(n)]
+        [keyed(ev.seed, SAMPLES, run, generation, k) for k in range(n)], [k % task.n_configs for k in range(n)]
     )
 
 
-def posteval_samples(node: NodeConfig, task: Task, per_config: int) -> SampleBatch:
+def posteval_samples(subject: Subject, per_config: int) -> SampleBatch:
     """`per_config` samples of every environment configuration; the same for every run of the node."""
-    seed = node.evolution.seed
+    seed = subject.config.evolution.seed
+    task = subject.task
     cfgs = [c for c in range(task.n_configs) for _ in range(per_config)]
     idx = [k for _ in range(task.n_configs) for k in range(per_config)]
     return task.samples([keyed(seed, POSTEVAL, c, k) for c, k in zip(cfgs, idx, strict=True)], cfgs)
@@ -52,17 +76,17 @@ class Evaluation:
         return int(self.outcomes.steps.sum())
 
 
-def evaluate(node: NodeConfig, task: Task, genomes: np.ndarray, batch: SampleBatch, record: int = 0) -> Evaluation:
+def evaluate(subject: Subject, genomes: np.ndarray, batch: SampleBatch, record: int = 0) -> Evaluation:
+    node, task = subject.config, subject.task
     genomes = np.atleast_2d(genomes)
     params = replace(task.sim_params(), jbot_compat=node.ctrnn.jbot_compat)
+    valid = node.valid_masks()
     out, rec = simulate(
-        genomes,
-        batch,
-        program=ctrnn_program(node.input_ids, node.hidden),
-        steps=node.max_steps,
-        params=params,
-        record=record,
+        genomes, batch, program=subject.program, steps=node.max_steps, params=params, valid=valid, record=record
     )
     shape = (genomes.shape[0], batch.size)
-    fit = task.fitness(out, batch, node.max_steps).reshape(shape)
-    return Evaluation(fit, task.solved(out).reshape(shape), out, rec)
+    if valid is not None:
+        fit = f_derived(out, task.solved(out), len(task.phases), node.max_steps)
+    else:
+        fit = task.fitness(out, batch, node.max_steps)
+    return Evaluation(fit.reshape(shape), task.solved(out).reshape(shape), out, rec)

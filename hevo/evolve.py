@@ -25,10 +25,8 @@ import numpy as np
 
 from hevo import __version__
 from hevo.config import ConfigError, NodeConfig
-from hevo.ctrnn import Layout
-from hevo.evaluate import GA, INIT, evaluate, generation_samples, keyed
+from hevo.evaluate import GA, INIT, Subject, evaluate, generation_samples, keyed
 from hevo.ga import initial_population, next_generation
-from hevo.tasks import Task
 
 HISTORY_FIELDS = ("best", "mean", "worst", "steps", "seconds")
 
@@ -90,8 +88,12 @@ def run_dir(out: Path, run: int) -> Path:
     return out / f"run-{run:02d}"
 
 
-def prepare_output(node: NodeConfig, out: Path) -> None:
-    """Create OUT/node.json, or check that an existing OUT holds results of this same configuration."""
+def prepare_output(node: NodeConfig, out: Path, digest: str | None = None, extra: dict | None = None) -> None:
+    """Create OUT/node.json, or check that an existing OUT holds results of this same configuration.
+
+    `digest` defaults to the config's own; a node in a tree also hashes in its children's results.
+    """
+    digest = digest or node.digest()
     out.mkdir(parents=True, exist_ok=True)
     meta = out / "node.json"
     if meta.exists():
@@ -99,37 +101,36 @@ def prepare_output(node: NodeConfig, out: Path) -> None:
             old = json.loads(meta.read_text())["digest"]
         except (ValueError, KeyError):
             raise ConfigError(f"{meta}: not a hevo node.json; use another --out") from None
-        if old != node.digest():
+        if old != digest:
             raise ConfigError(
                 f"{out} holds results of a different configuration of {node.name!r} (digest {old}, this one "
-                f"{node.digest()}); pass another --out to keep both"
+                f"{digest}); pass another --out to keep both"
             )
-    record = {"hevo": __version__, "digest": node.digest(), "config": node.resolved()}
+    record = {"hevo": __version__, "digest": digest, "config": node.resolved(), **(extra or {})}
     atomic_write(meta, (json.dumps(record, indent=2) + "\n").encode())
 
 
 Progress = Callable[[int, int, RunState, float], None]  # run, generation, state, steps/s
 
 
-def evolve_run(node: NodeConfig, task: Task, run: int, out: Path, progress: Progress | None = None) -> RunState:
-    """Run (or resume) run `run` of `node` up to `node.evolution.generations` generations."""
-    ev = node.evolution
+def evolve_run(subject: Subject, run: int, out: Path, progress: Progress | None = None) -> RunState:
+    """Run (or resume) run `run` of the subject's node up to `evolution.generations` generations."""
+    ev = subject.config.evolution
     d = run_dir(out, run)
     d.mkdir(parents=True, exist_ok=True)
     ckpt = d / "checkpoint.npz"
     if ckpt.exists():
         state = RunState.load(ckpt)
     else:
-        layout = Layout(len(node.inputs), node.hidden, 2)
         pop = initial_population(
-            np.random.default_rng(keyed(ev.seed, INIT, run)), ev.population, layout.genome_length, ev.init_sd
+            np.random.default_rng(keyed(ev.seed, INIT, run)), ev.population, subject.genome_length, ev.init_sd
         )
         state = RunState(0, pop, pop[0].copy(), float("-inf"), {k: np.zeros(0) for k in HISTORY_FIELDS})
     while state.generation < ev.generations:
         g = state.generation
         t0 = time.perf_counter()
-        batch = generation_samples(node, task, run, g)
-        result = evaluate(node, task, state.population, batch)
+        batch = generation_samples(subject, run, g)
+        result = evaluate(subject, state.population, batch)
         fit = result.fitness.mean(axis=1)
         rng = np.random.default_rng(keyed(ev.seed, GA, run, g))
         best = int(np.argmax(fit))

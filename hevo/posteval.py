@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from hevo.config import ConfigError, NodeConfig
-from hevo.evaluate import evaluate, posteval_samples
+from hevo.evaluate import Subject, evaluate, posteval_samples
 from hevo.evolve import atomic_write, load_run
 
 
@@ -34,17 +34,24 @@ def load_node_dir(out: Path) -> NodeConfig:
 
 
 def posteval(out: Path, samples: int | None = None) -> dict:
+    """Post-evaluate the runs of a stand-alone node's result directory (the --out of `hevo evolve NODE.yaml`)."""
+    meta = out / "node.json"
+    if meta.exists() and "tree" in json.loads(meta.read_text()):
+        raise ConfigError(f"{out} belongs to a tree; `hevo evolve TREE.yaml` post-evaluates its nodes")
+    return posteval_subject(Subject.primitive(load_node_dir(out)), out, samples)
+
+
+def posteval_subject(subject: Subject, out: Path, samples: int | None = None) -> dict:
     """Score every finished-or-not run in `out`; write OUT/posteval.json and return the same object."""
-    node = load_node_dir(out)
-    task = node.make_task()
+    node, task = subject.config, subject.task
     per_config = samples if samples is not None else node.posteval.samples
     runs = sorted(int(p.name[4:]) for p in out.glob("run-[0-9][0-9]") if (p / "checkpoint.npz").exists())
     if not runs:
         raise ConfigError(f"{out}: no run has finished a generation yet; run `hevo evolve` first")
-    batch = posteval_samples(node, task, per_config)
+    batch = posteval_samples(subject, per_config)
     states = [load_run(out, r) for r in runs]
     genomes = np.stack([s.best_genome for s in states])
-    ev = evaluate(node, task, genomes, batch)
+    ev = evaluate(subject, genomes, batch)
     scores = []
     for i, (r, s) in enumerate(zip(runs, states, strict=True)):
         per_cfg = [float(ev.solved[i, batch.cfg == c].mean()) for c in range(task.n_configs)]

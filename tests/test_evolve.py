@@ -14,7 +14,7 @@ import pytest
 
 from hevo.config import load_node
 from hevo.ctrnn import Layout
-from hevo.evaluate import evaluate, generation_samples
+from hevo.evaluate import Subject, evaluate, generation_samples
 from hevo.evolve import RunState, evolve_run, prepare_output
 from hevo.posteval import posteval
 
@@ -37,26 +37,25 @@ def small_node(tmp_path, gens=4):
 
 def test_kernel_results_do_not_depend_on_threads(tmp_path):
     node, _ = small_node(tmp_path)
-    task = node.make_task()
-    batch = generation_samples(node, task, 0, 0)
+    sub = Subject.primitive(node)
+    batch = generation_samples(sub, 0, 0)
     g = np.random.default_rng(0).normal(0, 2, (40, Layout(len(node.inputs), node.hidden, 2).genome_length))
     numba.set_num_threads(1)
-    a = evaluate(node, task, g, batch)
+    a = evaluate(sub, g, batch)
     numba.set_num_threads(2)
-    b = evaluate(node, task, g, batch)
+    b = evaluate(sub, g, batch)
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     assert np.array_equal(a.fitness, b.fitness) and np.array_equal(a.outcomes.steps, b.outcomes.steps)
 
 
 def test_same_seed_same_run_at_1_and_2_threads(tmp_path):
     node, _ = small_node(tmp_path, gens=3)
-    task = node.make_task()
     states = []
     for threads in (1, 2):
         numba.set_num_threads(threads)
         out = tmp_path / f"t{threads}"
         prepare_output(node, out)
-        states.append(evolve_run(node, task, 0, out))
+        states.append(evolve_run(Subject.primitive(node), 0, out))
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     assert np.array_equal(states[0].population, states[1].population)
     assert np.array_equal(states[0].history["best"], states[1].history["best"])
@@ -64,16 +63,15 @@ def test_same_seed_same_run_at_1_and_2_threads(tmp_path):
 
 def test_resume_from_checkpoint_equals_uninterrupted(tmp_path):
     node, _ = small_node(tmp_path, gens=4)
-    task = node.make_task()
     full = tmp_path / "full"
     prepare_output(node, full)
-    a = evolve_run(node, task, 0, full)
+    a = evolve_run(Subject.primitive(node), 0, full)
     part = tmp_path / "part"
     prepare_output(node, part)
     short = node.model_copy(update={"evolution": node.evolution.model_copy(update={"generations": 2})})
-    evolve_run(short, task, 0, part)
+    evolve_run(Subject.primitive(short), 0, part)
     assert RunState.load(part / "run-00" / "checkpoint.npz").generation == 2
-    b = evolve_run(node, task, 0, part)
+    b = evolve_run(Subject.primitive(node), 0, part)
     assert np.array_equal(a.population, b.population)
     assert np.array_equal(a.history["mean"], b.history["mean"])
     assert (part / "run-00" / "history.csv").read_text().count("\n") == 5
@@ -109,7 +107,7 @@ def test_small_evolution_learns_turn_left(tmp_path):
     node = node.model_copy(update={"evolution": node.evolution.model_copy(update={"population": 40, "samples": 15})})
     out = tmp_path / "learn"
     prepare_output(node, out)
-    state = evolve_run(node, node.make_task(), 0, out)
+    state = evolve_run(Subject.primitive(node), 0, out)
     h = state.history
     assert h["best"][-5:].mean() > 3 * h["mean"][0]  # well above the random-genome baseline
     assert h["mean"][-5:].mean() > 2 * h["mean"][0]

@@ -31,25 +31,25 @@ JBOT_GENERATION_S = 32.0
 
 def workload(n_genomes: int, n_samples: int, seed: int = 0):
     from hevo.config import load_node
-    from hevo.evaluate import generation_samples
+    from hevo.evaluate import Subject, generation_samples
 
     node = load_node(NODE)
     node = node.model_copy(update={"evolution": node.evolution.model_copy(update={"samples": n_samples})})
-    task = node.make_task()
-    batch = generation_samples(node, task, run=0, generation=seed)
+    subject = Subject.primitive(node)
+    batch = generation_samples(subject, run=0, generation=seed)
     genomes = 2.0 * np.random.default_rng(seed).standard_normal((n_genomes, 202))
-    return node, task, genomes, batch
+    return subject, genomes, batch
 
 
 def steps_per_s(n_genomes: int, n_samples: int, repeat: int) -> tuple[float, int]:
     from hevo.evaluate import evaluate
 
-    node, task, genomes, batch = workload(n_genomes, n_samples)
-    evaluate(node, task, genomes[:2], batch)  # load or compile the kernel
+    subject, genomes, batch = workload(n_genomes, n_samples)
+    evaluate(subject, genomes[:2], batch)  # load or compile the kernel
     best, steps = 0.0, 0
     for _ in range(repeat):
         t0 = time.perf_counter()
-        ev = evaluate(node, task, genomes, batch)
+        ev = evaluate(subject, genomes, batch)
         dt = time.perf_counter() - t0
         steps = ev.steps
         best = max(best, steps / dt)
@@ -60,8 +60,8 @@ def python_reference(n_genomes: int, n_samples: int) -> float:
     """The same kernel code, interpreted (NUMBA_DISABLE_JIT=1), in a subprocess."""
     code = (
         "import sys, time; sys.path.insert(0, sys.argv[1]); from tools.bench_sim import workload; "
-        "from hevo.evaluate import evaluate; n, t, g, b = workload(int(sys.argv[2]), int(sys.argv[3])); "
-        "t0 = time.perf_counter(); ev = evaluate(n, t, g, b); print(ev.steps / (time.perf_counter() - t0))"
+        "from hevo.evaluate import evaluate; s, g, b = workload(int(sys.argv[2]), int(sys.argv[3])); "
+        "t0 = time.perf_counter(); ev = evaluate(s, g, b); print(ev.steps / (time.perf_counter() - t0))"
     )
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
     res = subprocess.run(
@@ -76,15 +76,15 @@ def python_reference(n_genomes: int, n_samples: int) -> float:
 
 def generation_seconds() -> float:
     from hevo.config import load_node
+    from hevo.evaluate import Subject
     from hevo.evolve import evolve_run, prepare_output
 
     node = load_node(NODE)
     node = node.model_copy(update={"evolution": node.evolution.model_copy(update={"generations": 1})})
-    task = node.make_task()
     with tempfile.TemporaryDirectory() as d:
         prepare_output(node, Path(d))
         t0 = time.perf_counter()
-        evolve_run(node, task, 0, Path(d))
+        evolve_run(Subject.primitive(node), 0, Path(d))
         return time.perf_counter() - t0
 
 

@@ -31,6 +31,7 @@ class Task:
     Opts: ClassVar[type[Options]]
     default_steps: ClassVar[int]
     end_on_collision: ClassVar[bool] = True
+    phases: ClassVar[tuple[str, ...]] = ()  # named phases of a sequential task (derived fitness)
 
     def __init__(self, options: Options | None = None):
         self.opts = options if options is not None else self.Opts()

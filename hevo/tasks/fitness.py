@@ -32,3 +32,14 @@ def f_exit_room(out: Outcomes, goal_dist: np.ndarray, max_steps: int) -> np.ndar
     big_c = float(max_steps)
     found = 5.0 + (big_c - out.steps) / big_c
     return np.where(out.status == REACHED_GOAL, found, (goal_dist - out.min_dist) / goal_dist)
+
+
+def f_derived(out: Outcomes, completed: np.ndarray, n_phases: int, max_steps: int) -> np.ndarray:
+    """Paper §5.2.3: sum over the started sub-tasks s of (t_s - w_s) / T_s, t_s and w_s the cycles in which the
+    arbitrator chose a valid / an invalid child while in sub-task s and T_s the cycles spent in it; plus the
+    time bonus (C - c) / C when the whole task was completed."""
+    t_s = out.phase_steps[:, :n_phases].astype(np.float64)
+    started = t_s > 0
+    share = np.where(started, (out.phase_valid[:, :n_phases] - out.phase_invalid[:, :n_phases]) / np.maximum(t_s, 1), 0)
+    bonus = np.where(completed, (max_steps - out.steps) / float(max_steps), 0.0)
+    return share.sum(axis=1) + bonus

@@ -1,0 +1,311 @@
+"""Algorithm 1 over a tree file: children before parents, runs, post-evaluation, selection, and a cache.
+
+Each evolved node's selected result is one small JSON file, `RESULTS/NODE.json` (docs/results.md), holding the
+genome of the best run's best genome, the post-evaluation of every run and the fitness trajectories.  It is
+keyed by a hash of the node's configuration *and its children's results*, so changing a node (or re-evolving a
+child into something new) makes exactly that node and its ancestors stale, and `hevo evolve` recomputes only
+those.  Run directories (checkpoints, resumable after a kill) live under `WORK/NODE/SHAPE/`, where SHAPE hashes
+what shapes a generation (not how many there are), so raising `generations` extends the runs instead of
+restarting them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from pydantic import ValidationError
+
+from hevo import __version__
+from hevo.config import ConfigError, NodeConfig
+from hevo.evaluate import Subject
+from hevo.evolve import Progress, atomic_write, evolve_run, load_run, prepare_output
+from hevo.posteval import posteval_subject
+from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
+from hevo.tree import PreprogrammedConfig, ReferenceConfig, Tree
+
+DONE, RUNNING, STALE, MISSING = "done", "running", "stale", "missing"
+
+
+def content_hash(obj: object) -> str:
+    return hashlib.sha256(json.dumps(obj, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def result_path(tree: Tree, name: str) -> Path:
+    return tree.results_dir / f"{name}.json"
+
+
+def read_result(tree: Tree, name: str) -> dict | None:
+    p = result_path(tree, name)
+    if not p.exists():
+        return None
+    try:
+        r = json.loads(p.read_text())
+        r["genome"], r["key"], r["hash"]  # noqa: B018 - the fields every reader needs
+    except (ValueError, KeyError, TypeError):
+        raise ConfigError(f"{p}: not a hevo node result; delete it to re-evolve {name!r}") from None
+    return r
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+@dataclass
+class NodeStatus:
+    name: str
+    kind: str
+    state: str
+    detail: str
+    best_solve_rate: float | None
+    mean_solve_rate: float | None
+
+
+class Resolver:
+    """Keys, results and programs of one tree's nodes."""
+
+    def __init__(self, tree: Tree):
+        self.tree = tree
+        self._others: dict[Path, Resolver] = {}
+
+    def _other(self, name: str) -> tuple[Resolver, str]:
+        other, target = self.tree.references[name]
+        res = self._others.setdefault(other.path.resolve(), Resolver(other))
+        return res, target
+
+    # ---- keys
+    def result_hash(self, name: str) -> str | None:
+        """What a parent's key depends on: the hash of this node's current result (None: not available)."""
+        spec = self.tree.nodes[name]
+        if isinstance(spec, PreprogrammedConfig):
+            node = spec.make().node(name)
+            return content_hash(["preprogrammed", spec.behaviour, node.params.tolist()])
+        if isinstance(spec, ReferenceConfig):
+            res, target = self._other(name)
+            return res.result_hash(target)
+        r = read_result(self.tree, name)
+        key = self.key(name)
+        return r["hash"] if r is not None and key is not None and r["key"] == key else None
+
+    def shape_digest(self, name: str) -> str | None:
+        spec = self.tree.nodes[name]
+        assert isinstance(spec, NodeConfig)
+        kids = [self.result_hash(c) for c in spec.children]
+        if any(k is None for k in kids):
+            return None
+        return content_hash([spec.digest(), kids])
+
+    def key(self, name: str) -> str | None:
+        spec = self.tree.nodes[name]
+        assert isinstance(spec, NodeConfig)
+        shape = self.shape_digest(name)
+        if shape is None:
+            return None
+        ev = spec.evolution
+        return content_hash([shape, ev.generations, ev.runs, spec.posteval.samples])
+
+    def work_dir(self, name: str) -> Path:
+        shape = self.shape_digest(name)
+        assert shape is not None
+        return self.tree.work_dir / name / shape
+
+    # ---- programs
+    def node(self, name: str, evolving: bool = False) -> Node:
+        """The program node of `name` and its subtree, trained results filled in."""
+        spec = self.tree.nodes[name]
+        if isinstance(spec, PreprogrammedConfig):
+            return spec.make().node(name)
+        if isinstance(spec, ReferenceConfig):
+            res, target = self._other(name)
+            if res.result_hash(target) is None:
+                raise ConfigError(
+                    f"{self.tree.path}: node {name!r} refers to {target!r} of {res.tree.path}, which has no current "
+                    f"result; run `hevo evolve {res.tree.path}` first"
+                )
+            n = res.node(target)
+            n.name = name
+            return n
+        kids = [self.node(c) for c in spec.children]
+        params = None
+        if not evolving:
+            r = read_result(self.tree, name)
+            if r is None or self.key(name) is None or r["key"] != self.key(name):
+                raise ConfigError(f"{self.tree.path}: node {name!r} has no current result; run `hevo evolve` first")
+            params = np.array(r["genome"], dtype=np.float64)
+        kind = KIND_ARBITRATOR if spec.kind == "evolved-arbitrator" else KIND_PRIMITIVE
+        node = Node(name, kind, spec.input_ids, spec.hidden, children=kids, params=params)
+        if params is not None and len(params) != node.param_length():
+            raise ConfigError(
+                f"{result_path(self.tree, name)}: genome of {len(params)} genes, but the node's "
+                f"{len(spec.inputs)}-{spec.hidden}-{spec.n_outputs} CTRNN needs {node.param_length()}"
+            )
+        return node
+
+    def program(self, name: str | None = None) -> Program:
+        """The trained controller rooted at `name` (default: the tree's root)."""
+        return compile_program(self.node(name or self.tree.root))
+
+    def subject(self, name: str) -> Subject:
+        spec = self.tree.nodes[name]
+        assert isinstance(spec, NodeConfig)
+        return Subject(spec, spec.make_task(), compile_program(self.node(name, evolving=True)))
+
+    # ---- status
+    def status(self, name: str) -> NodeStatus:
+        spec = self.tree.nodes[name]
+        if isinstance(spec, PreprogrammedConfig):
+            return NodeStatus(name, "preprogrammed", DONE, spec.behaviour, None, None)
+        if isinstance(spec, ReferenceConfig):
+            res, target = self._other(name)
+            st = res.status(target)
+            detail = f"{target} of {res.tree.path}"
+            return NodeStatus(name, "reference", st.state, detail, st.best_solve_rate, st.mean_solve_rate)
+        r = read_result(self.tree, name)
+        key = self.key(name)
+        if r is not None and key is not None and r["key"] == key:
+            return NodeStatus(name, spec.kind, DONE, f"run {r['run']}, generation {r['generation']}",
+                              r["best_solve_rate"], r["mean_solve_rate"])  # fmt: skip
+        best = r["best_solve_rate"] if r else None
+        mean = r["mean_solve_rate"] if r else None
+        if key is None:
+            waiting = [c for c in spec.children if self.result_hash(c) is None]
+            state = STALE if r else MISSING
+            return NodeStatus(name, spec.kind, state, f"waits for {', '.join(waiting)}", best, mean)
+        out = self.work_dir(name)
+        lock = out / ".lock"
+        if lock.exists():
+            try:
+                if _pid_alive(int(lock.read_text().strip())):
+                    return NodeStatus(name, spec.kind, RUNNING, _progress_text(spec, out), best, mean)
+            except ValueError:
+                pass
+        detail = _progress_text(spec, out) if out.exists() else "not started"
+        return NodeStatus(name, spec.kind, STALE if r else MISSING, detail, best, mean)
+
+
+def _progress_text(spec: NodeConfig, out: Path) -> str:
+    ev = spec.evolution
+    done = [load_run(out, r) for r in range(ev.runs)]
+    gens = sum(min(s.generation, ev.generations) for s in done if s is not None)
+    return f"{gens}/{ev.runs * ev.generations} generations"
+
+
+def with_overrides(tree: Tree, **over: int | None) -> Tree:
+    """Every evolved node with `evolution` settings overridden (a named reduced scale, tests, demos)."""
+    ev = {k: v for k, v in over.items() if v is not None}
+    if not ev:
+        return tree
+    nodes = {}
+    for name, spec in tree.nodes.items():
+        if isinstance(spec, NodeConfig):
+            data = spec.model_dump()
+            data["evolution"].update(ev)
+            try:
+                spec = NodeConfig.model_validate(data)
+            except ValidationError as exc:
+                raise ConfigError(f"{tree.path}: command-line override rejected for node {name!r}: {exc}") from None
+        nodes[name] = spec
+    return Tree(tree.path, tree.name, tree.root, nodes, tree.results_dir, tree.work_dir, tree.references)
+
+
+Announce = Callable[[str, str], None]  # node, message
+
+
+def evolve_node(res: Resolver, name: str, progress: Progress | None = None, fresh: bool = False) -> dict:
+    """All runs of one node (resumed where they stopped), their post-evaluation, and the selected result."""
+    tree = res.tree
+    spec = tree.nodes[name]
+    assert isinstance(spec, NodeConfig)
+    subject = res.subject(name)
+    out = res.work_dir(name)
+    if fresh and out.exists():
+        shutil.rmtree(out)
+    kids = {c: res.result_hash(c) for c in spec.children}
+    prepare_output(spec, out, digest=res.shape_digest(name), extra={"tree": str(tree.path), "children": kids})
+    lock = out / ".lock"
+    atomic_write(lock, str(os.getpid()).encode())
+    try:
+        states = [evolve_run(subject, r, out, progress) for r in range(spec.evolution.runs)]
+        pe = posteval_subject(subject, out)
+    finally:
+        lock.unlink(missing_ok=True)
+    best = pe["best_run"]
+    genome = states[best].best_genome
+    layout = [len(spec.inputs), spec.hidden, spec.n_outputs]
+    result = {
+        "hevo": __version__,
+        "tree": tree.name,
+        "node": name,
+        "kind": spec.kind,
+        "task": spec.task,
+        "key": res.key(name),
+        "hash": content_hash([layout, genome.tolist()]),
+        "inputs": spec.inputs,
+        "children": spec.children,
+        "layout": layout,
+        "genome": genome.tolist(),
+        "run": best,
+        "generation": states[best].generation,
+        "best_solve_rate": pe["best_solve_rate"],
+        "mean_solve_rate": pe["mean_solve_rate"],
+        "posteval": pe,
+        "history": {k: [np.round(s.history[k], 6).tolist() for s in states] for k in ("best", "mean")},
+    }
+    tree.results_dir.mkdir(parents=True, exist_ok=True)
+    atomic_write(result_path(tree, name), (json.dumps(result, indent=1) + "\n").encode())
+    return result
+
+
+def plan(tree: Tree, only: str | None = None, start: str | None = None) -> tuple[list[str], set[str]]:
+    """Which nodes to visit, children first, and which of them to re-evolve regardless of the cache."""
+    for opt, v in (("--only", only), ("--from", start)):
+        if v is not None and v not in tree.nodes:
+            raise ConfigError(f"{opt} {v}: {tree.path} has no such node (it has {', '.join(tree.nodes)})")
+    if only is not None:
+        return [only], set()
+    forced = {start} | tree.ancestors(start) if start is not None else set()
+    return tree.order(), forced
+
+
+def evolve_tree(
+    tree: Tree,
+    only: str | None = None,
+    start: str | None = None,
+    announce: Announce | None = None,
+    progress_for: Callable[[str], Progress | None] | None = None,
+) -> list[str]:
+    """Algorithm 1: evolve what is missing or stale (and what `start`/`only` force); return the nodes evolved."""
+    res = Resolver(tree)
+    order, forced = plan(tree, only, start)
+    evolved = []
+    for name in order:
+        spec = tree.nodes[name]
+        if isinstance(spec, PreprogrammedConfig):
+            continue
+        if isinstance(spec, ReferenceConfig):
+            res.node(name)  # raises a clear error when the referenced result is missing
+            continue
+        waiting = [c for c in spec.children if res.result_hash(c) is None]
+        if waiting:
+            raise ConfigError(f"{name}: its children {', '.join(waiting)} have no current result; evolve them first")
+        if name not in forced and res.result_hash(name) is not None:
+            if announce:
+                announce(name, "done (cached)")
+            continue
+        if announce:
+            announce(name, "evolving")
+        evolve_node(res, name, progress_for(name) if progress_for else None, fresh=name in forced and start is not None)
+        evolved.append(name)
+    return evolved

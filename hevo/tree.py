@@ -1,0 +1,222 @@
+"""`tree.yaml`: one file describing every node of a hierarchical controller (paper §3, Algorithm 1).
+
+Format and examples: docs/tree.md.  Parsing validates everything a run would trip over later — unknown kinds,
+keys, sensors, tasks and behaviours, unknown or repeated children, cycles, referenced trees and nodes that do not
+exist — and reports each problem as `file:line: key: what was expected`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from hevo.config import NAME, ConfigError, NodeConfig, format_errors, read_yaml
+from hevo.preprogrammed import BEHAVIOURS, Behaviour, behaviour_from
+from hevo.tasks.maze import MazeFileError
+
+KINDS = ("evolved-primitive", "evolved-arbitrator", "preprogrammed", "reference")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True)
+
+
+class TreeHeader(_Strict):
+    tree: str
+    root: str
+    results: str = "trained"  # selected result of each node, relative to the tree file
+    work: str | None = None  # run directories (default: runs/TREE under the current directory)
+    defaults: dict[str, Any] = Field(default_factory=dict)  # merged into every evolved node
+    nodes: dict[str, dict[str, Any]]
+
+
+class PreprogrammedConfig(_Strict):
+    name: str
+    kind: Literal["preprogrammed"]
+    behaviour: str
+    options: dict[str, Any] = Field(default_factory=dict)
+
+    def make(self) -> Behaviour:
+        return behaviour_from({"behaviour": self.behaviour, **self.options})
+
+
+class ReferenceConfig(_Strict):
+    """An already-trained controller from another tree (paper §7 reuses "Turn Right" of the rescue tree)."""
+
+    name: str
+    kind: Literal["reference"]
+    tree: str  # path of the other tree.yaml, relative to this file
+    node: str | None = None  # default: the same name
+
+
+NodeSpec = NodeConfig | PreprogrammedConfig | ReferenceConfig
+
+
+@dataclass
+class Tree:
+    path: Path
+    name: str
+    root: str
+    nodes: dict[str, NodeSpec]
+    results_dir: Path
+    work_dir: Path
+    references: dict[str, tuple[Tree, str]] = field(default_factory=dict)  # node -> (other tree, its node)
+
+    def children(self, name: str) -> list[str]:
+        spec = self.nodes[name]
+        return list(spec.children) if isinstance(spec, NodeConfig) else []
+
+    def order(self) -> list[str]:
+        """Every node reachable from the root, children before parents (each once)."""
+        out: list[str] = []
+
+        def visit(n: str) -> None:
+            for c in self.children(n):
+                visit(c)
+            if n not in out:
+                out.append(n)
+
+        visit(self.root)
+        return out
+
+    def ancestors(self, name: str) -> set[str]:
+        return {n for n in self.order() if n != name and name in self.descendants(n)}
+
+    def descendants(self, name: str) -> set[str]:
+        out: set[str] = set()
+        stack = list(self.children(name))
+        while stack:
+            c = stack.pop()
+            if c not in out:
+                out.add(c)
+                stack.extend(self.children(c))
+        return out
+
+
+def _deep_merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def is_tree_file(path: str | Path) -> bool:
+    data, _ = read_yaml(path)
+    return isinstance(data, dict) and "nodes" in data
+
+
+def load_tree(path: str | Path, _seen: tuple[Path, ...] = ()) -> Tree:
+    """Parse and validate a tree file; raise ConfigError listing every problem found."""
+    p = Path(path)
+    data, lines = read_yaml(p)
+    if not isinstance(data, dict):
+        raise ConfigError(f"{p}: expected a mapping with keys tree, root, nodes at the top level")
+    try:
+        head = TreeHeader.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(format_errors(p, exc, lines)) from None
+
+    def where(*key: Any) -> str:
+        for n in range(len(key), 0, -1):
+            if key[:n] in lines:
+                return f"{p}:{lines[key[:n]]}"
+        return str(p)
+
+    errors: list[str] = []
+    nodes: dict[str, NodeSpec] = {}
+    references: dict[str, tuple[Tree, str]] = {}
+    if not NAME.match(head.tree):
+        errors.append(f"{where('tree')}: tree: expected a name of letters, digits, '-' and '_'")
+    for name, raw in head.nodes.items():
+        key = ("nodes", name)
+        if not isinstance(raw, dict):
+            errors.append(f"{where(*key)}: nodes.{name}: expected a mapping with at least `kind`")
+            continue
+        kind = raw.get("kind")
+        if kind not in KINDS:
+            errors.append(f"{where(*key, 'kind')}: nodes.{name}.kind: expected one of {', '.join(KINDS)}, got {kind!r}")
+            continue
+        body = {"name": name, **raw}
+        try:
+            if kind == "preprogrammed":
+                spec = PreprogrammedConfig.model_validate(body)
+                if spec.behaviour not in BEHAVIOURS:
+                    errors.append(
+                        f"{where(*key, 'behaviour')}: nodes.{name}.behaviour: expected one of {', '.join(BEHAVIOURS)}"
+                    )
+                    continue
+                try:
+                    spec.make()
+                except ValidationError as exc:
+                    errors.append(format_errors(p, exc, lines, prefix=(*key, "options")))
+                    continue
+                except ValueError as exc:
+                    errors.append(f"{where(*key, 'options')}: nodes.{name}.options: {exc}")
+                    continue
+            elif kind == "reference":
+                spec = ReferenceConfig.model_validate(body)
+            else:
+                spec = NodeConfig.model_validate(_deep_merge(head.defaults, body))
+                spec.make_task()
+        except ValidationError as exc:
+            errors.append(format_errors(p, exc, lines, prefix=key))
+            continue
+        except MazeFileError as exc:
+            errors.append(f"{where(*key, 'task_options', 'mazes')}: nodes.{name}.task_options.mazes: {exc}")
+            continue
+        nodes[name] = spec
+    if errors:
+        raise ConfigError("\n".join(errors))
+
+    if head.root not in nodes:
+        raise ConfigError(f"{where('root')}: root: expected one of the nodes ({', '.join(nodes)}), got {head.root!r}")
+    for name, spec in nodes.items():
+        if isinstance(spec, NodeConfig):
+            for c in spec.children:
+                if c not in nodes:
+                    errors.append(f"{where('nodes', name, 'children')}: nodes.{name}.children: unknown node {c!r}")
+    if errors:
+        raise ConfigError("\n".join(errors))
+    # cycles: a depth-first walk that meets a node on its own path
+    state: dict[str, int] = {}
+
+    def walk(n: str, trail: list[str]) -> None:
+        state[n] = 1
+        for c in nodes[n].children if isinstance(nodes[n], NodeConfig) else []:
+            if state.get(c) == 1:
+                cyc = " -> ".join([*trail[trail.index(c) :], c]) if c in trail else f"{n} -> {c}"
+                raise ConfigError(f"{where('nodes', n, 'children')}: nodes.{n}.children: cycle {cyc}")
+            if state.get(c) is None:
+                walk(c, [*trail, c])
+        state[n] = 2
+
+    for n in nodes:
+        if n not in state:
+            walk(n, [n])
+    # references: the other tree must load and hold the node
+    for name, spec in nodes.items():
+        if isinstance(spec, ReferenceConfig):
+            other_path = (p.parent / spec.tree).resolve()
+            if other_path in _seen or other_path == p.resolve():
+                raise ConfigError(f"{where('nodes', name, 'tree')}: nodes.{name}.tree: trees reference each other")
+            other = load_tree(other_path, (*_seen, p.resolve()))
+            target = spec.node or name
+            if target not in other.nodes:
+                raise ConfigError(
+                    f"{where('nodes', name, 'node')}: nodes.{name}: tree {other_path} has no node {target!r} "
+                    f"(it has {', '.join(other.nodes)})"
+                )
+            references[name] = (other, target)
+    work = Path(head.work) if head.work else Path("runs") / head.tree
+    return Tree(
+        path=p,
+        name=head.tree,
+        root=head.root,
+        nodes=nodes,
+        results_dir=p.parent / head.results,
+        work_dir=work if work.is_absolute() or head.work is None else p.parent / work,
+        references=references,
+    )

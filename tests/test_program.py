@@ -1,0 +1,175 @@
+"""Arbitration semantics on scripted scenarios: previous-step choice, first max on ties, reset on selection,
+locking, depth > 1; and the compiled kernel running the same program as the Python controller."""
+
+import numpy as np
+import pytest
+
+from hevo.ctrnn import Layout
+from hevo.evaluate import keyed
+from hevo.preprogrammed import FollowWall, Turn
+from hevo.program import (
+    K_FSTATE,
+    KIND_ARBITRATOR,
+    KIND_PREPROGRAMMED,
+    KIND_PRIMITIVE,
+    PP_SCRIPT,
+    Controller,
+    Node,
+    compile_program,
+)
+from hevo.sim.kernel import SimParams, simulate
+from hevo.tasks import SolveMaze
+
+LIGHT = 4  # sensor index of light_left: the scripted input
+TAU_RATE_1 = -7.5912  # tau gene giving 0.2 / tau = 1, so y(t) = w . I(t) exactly
+
+
+def follower(n_children: int = 2) -> np.ndarray:
+    """A 1-input, 1-hidden arbitrator whose output k is highest right after input == k / (n - 1) ... for two
+    children: output 1 is the highest iff the input at the step was 1."""
+    lay = Layout(1, 1, n_children)
+    g = np.zeros(lay.genome_length)
+    g[0] = 10.0  # w_in
+    g[1] = 0.0  # w_hh
+    g[2] = -5.0  # hidden bias: z = sigma(10 I - 5)
+    g[3] = TAU_RATE_1
+    w_out = np.linspace(-4.0, 4.0, n_children)
+    g[4 : 4 + n_children] = w_out
+    g[4 + n_children :] = -w_out / 2
+    return g
+
+
+def script(steps: int, name: str = "turn", left: float = 0.2) -> Node:
+    return Node(name, KIND_PREPROGRAMMED, [], params=np.array([1, left, 1 - left, steps]), pp=PP_SCRIPT, locking=True)
+
+
+def integrator(name: str = "prim") -> Node:
+    """A primitive whose output creeps up while its input is 1: shows whether its state was reset."""
+    lay = Layout(1, 1, 2)
+    g = np.zeros(lay.genome_length)
+    g[0] = 1.0
+    g[3] = 0.0  # tau ~ 1.8: slow
+    g[4:6] = 3.0
+    g[6:8] = -1.5
+    return Node(name, KIND_PRIMITIVE, [LIGHT], 1, params=g)
+
+
+def constant(name: str, v: float) -> Node:
+    return Node(name, KIND_PREPROGRAMMED, [], params=np.array([v, v]), pp=1)
+
+
+def arbitrator(children, name="arb") -> Node:
+    return Node(name, KIND_ARBITRATOR, [LIGHT], 1, children=children, params=follower(len(children)))
+
+
+def drive(ctrl: Controller, inputs) -> list[str]:
+    out = []
+    for v in inputs:
+        sv = np.zeros(7)
+        sv[LIGHT] = v
+        out.append(ctrl.step(sv)[1])
+    return out
+
+
+def test_first_child_starts_and_the_choice_uses_the_previous_step():
+    ctrl = Controller(compile_program(arbitrator([constant("a", 0.5), constant("b", 0.9)])), jbot_compat=False)
+    got = drive(ctrl, [0, 0, 1, 1, 0, 0])
+    # step 0: all outputs 0 after the reset -> first max = child 0; then each step follows the previous input
+    assert got == ["arb/a", "arb/a", "arb/a", "arb/b", "arb/b", "arb/a"]
+
+
+def test_ties_pick_the_first_maximum():
+    g = np.zeros(Layout(1, 1, 3).genome_length)  # every output sigma(0) = 0.5
+    prog = compile_program(Node("arb", KIND_ARBITRATOR, [LIGHT], 1, [constant(c, 0.5) for c in "xyz"], params=g))
+    ctrl = Controller(prog, jbot_compat=False)
+    assert drive(ctrl, [1, 0, 1, 0]) == ["arb/x"] * 4
+
+
+def test_a_newly_chosen_child_is_reset():
+    prog = compile_program(arbitrator([constant("idle", 0.5), integrator()]))
+    ctrl = Controller(prog, jbot_compat=False)
+    fresh = Controller(compile_program(integrator()), jbot_compat=False)
+    first = fresh.step(np.eye(7)[LIGHT])[0]
+    wheels = []
+    for v in [1, 1, 1, 1, 0, 0, 1, 1]:
+        sv = np.zeros(7)
+        sv[LIGHT] = v
+        wheels.append(ctrl.step(sv))
+    # the integrator runs at steps 2-4, is deactivated, and is chosen again at step 7: it starts from scratch
+    assert [w[1] for w in wheels] == ["arb/idle", "arb/prim", "arb/prim", "arb/prim", "arb/prim"] + [
+        "arb/idle",
+        "arb/idle",
+        "arb/prim",
+    ]
+    assert wheels[1][0] == pytest.approx(first, abs=0)
+    assert wheels[7][0] == pytest.approx(first, abs=0)
+    assert wheels[3][0][0] > wheels[1][0][0]  # while active it integrates
+
+
+def test_locking_holds_control_until_the_script_ends_and_a_new_choice_restarts_it():
+    prog = compile_program(arbitrator([constant("fw", 0.9), script(4)]))
+    ctrl = Controller(prog, jbot_compat=False)
+    got = []
+    locked = []
+    for v in [1, 0, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1]:
+        sv = np.zeros(7)
+        sv[LIGHT] = v
+        got.append(ctrl.step(sv)[1][4:])
+        locked.append(ctrl.locked)
+    # chosen at step 1 (input 1 at step 0); the input drops at once, but the 4-step turn completes
+    assert got == ["fw", "turn", "turn", "turn", "turn", "fw", "fw", "turn", "turn", "turn", "turn", "turn"]
+    assert locked[1:5] == [True, True, True, False]
+    # chosen steadily from step 7: the script ran 4 steps (7..10), released, and was started again at 11
+    assert locked[7:12] == [True, True, True, False, True]
+
+
+def test_depth_two_resets_the_inner_arbitrator_and_a_deep_lock_holds_every_level():
+    inner = arbitrator([constant("a", 0.6), script(3, "turn")], name="inner")
+    root = arbitrator([constant("fw", 0.9), inner], name="root")
+    ctrl = Controller(compile_program(root), jbot_compat=False)
+    got = drive(ctrl, [1, 1, 1, 0, 0, 0, 0, 0, 1, 1])
+    # step 1: root picks inner (input 1 at step 0); inner was reset -> its first choice is child 0 ("a");
+    # step 2: inner follows input 1 -> turn, locking for 3 steps although the root sees 0 from step 3 on
+    assert got[:6] == ["root/fw", "root/inner/a", "root/inner/turn", "root/inner/turn", "root/inner/turn", "root/fw"]
+    # chosen again later, the inner arbitrator starts over at its first child
+    assert got[8:] == ["root/fw", "root/inner/a"]
+
+
+def test_compile_rejects_two_evolving_nodes_and_one_child_arbitrators():
+    a = Node("a", KIND_PRIMITIVE, [0], 2)
+    b = Node("b", KIND_PRIMITIVE, [0], 2)
+    with pytest.raises(ValueError, match="one node"):
+        compile_program(Node("r", KIND_ARBITRATOR, [0], 2, [a, b], params=np.zeros(Layout(1, 2, 2).genome_length)))
+    with pytest.raises(ValueError, match="two children"):
+        compile_program(Node("r", KIND_ARBITRATOR, [0], 2, [a]))
+
+
+def test_turn_rotates_ninety_degrees_without_noise():
+    prog = compile_program(Turn(behaviour="turn-left", forward_steps=0).node("tl"))
+    task = SolveMaze()
+    batch = task.samples([keyed(3, 0, 0)], [0])
+    quiet = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False)
+    _, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=9, params=quiet, record=1)
+    turned = rec.poses[0, -1, 2] - batch.start[0, 2]  # 8 cycles of turning start one cycle late (latency)
+    assert np.degrees(turned) == pytest.approx(90.0, abs=1e-6)
+    prog = compile_program(Turn(behaviour="turn-right", forward_steps=0).node("tr"))
+    _, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=9, params=quiet, record=1)
+    assert np.degrees(rec.poses[0, -1, 2] - batch.start[0, 2]) == pytest.approx(-90.0, abs=1e-6)
+
+
+def test_kernel_and_python_controller_run_the_same_program():
+    """Feed the sensors the kernel recorded to the Python controller: same active primitive every cycle."""
+    rng = np.random.default_rng(5)
+    lay = Layout(6, 4, 3)
+    genomes = rng.normal(0, 2, (4, lay.genome_length))
+    kids = [FollowWall().node("fw"), Turn(behaviour="turn-left").node("tl"), Turn(behaviour="turn-right").node("tr")]
+    prog = compile_program(Node("arb", KIND_ARBITRATOR, [0, 1, 2, 3, 4, 5], 4, kids))
+    task = SolveMaze()
+    batch = task.samples([keyed(9, 0, k) for k in range(4)], [0, 1, 2, 3])
+    out, rec = simulate(genomes, batch, program=prog, steps=400, params=task.sim_params(), record=16)
+    for e in range(16):
+        ctrl = Controller(prog, genomes[out.genome[e]])
+        leaves = [prog.names.index(ctrl.step(rec.sensors[e, t])[1]) for t in range(out.steps[e])]
+        assert leaves == rec.leaves[e, : out.steps[e]].tolist()
+    assert len(set(rec.leaves[rec.leaves >= 0].tolist())) == 3, "the scenario exercises every child"
+    assert prog.nodes[1, K_FSTATE] == 0  # preprogrammed nodes carry no float state
