@@ -123,7 +123,7 @@ class NodeConfig(_Strict):
             if self.kind != "evolved-arbitrator":
                 raise ValueError("fitness: derived fitness rewards an arbitrator's choices; this node has none")
             phases = TASKS[self.task].phases if self.task in TASKS else ()
-            if set(self.valid) != set(phases):
+            if not phases or set(self.valid) != set(phases):
                 raise ValueError(
                     f"valid: derived fitness needs the valid children of every phase of task {self.task!r}: "
                     f"{', '.join(phases) or '(it has no phases)'}"

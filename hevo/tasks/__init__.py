@@ -15,8 +15,9 @@ from pydantic import BaseModel, ConfigDict, Field
 from hevo.sim.kernel import Outcomes, SimParams
 from hevo.sim.tables import default_ir_table
 from hevo.sim.world import REACHED_GOAL, SampleBatch, SampleBuilder
-from hevo.tasks.fitness import f_exit_room, f_maze
-from hevo.tasks.maze import add_maze_sample, maze_configs
+from hevo.tasks.fitness import f_exit_room, f_maze, f_monolithic
+from hevo.tasks.maze import add_maze_sample, load_maze, maze_configs
+from hevo.tasks.rescue import PHASES, add_rescue_sample
 from hevo.tasks.room import add_room_sample
 
 
@@ -167,4 +168,68 @@ class ExitRoom(Task):
         return f_exit_room(out, batch.goal_dist[out.sample], max_steps)
 
 
-TASKS: dict[str, type[Task]] = {t.name: t for t in (SolveMaze, TurnLeft, TurnRight, FollowWall, ExitRoom)}
+class RescueOpts(Options):
+    maze: str = "tmaze0"
+    side: Range = [1.0, 1.2]
+    box_side: Range = [0.05, 0.2]
+    three_boxes_above: float = 1.1
+    end_on_collision: bool = False
+    teammate_lag: int = Field(8, ge=1, le=18)  # cycles the teammate trails the robot once found
+
+
+class _RescueArena(Task):
+    Opts = RescueOpts
+    mode: ClassVar[str]
+
+    def __init__(self, options: Options | None = None):
+        super().__init__(options)
+        self.maze = load_maze(self.opts.maze)
+
+    @property
+    def n_configs(self) -> int:
+        return len(self.maze.paths)
+
+    def sim_params(self) -> SimParams:
+        return SimParams(end_on_collision=self.opts.end_on_collision, teammate_lag=self.opts.teammate_lag)
+
+    def _add(self, b, rng, cfg, n_rows):
+        o = self.opts
+        add_rescue_sample(
+            b, self.maze, cfg, rng, cfg=cfg, n_ir_rows=n_rows, mode=self.mode, side=tuple(o.side),
+            box_side=tuple(o.box_side), three_boxes_above=o.three_boxes_above,
+        )  # fmt: skip
+
+
+class Rescue(_RescueArena):
+    """The complete task (paper §5): exit the room, find the teammate in the double T-maze, bring it back.
+
+    Phases room -> maze -> return; solved when the robot is back in the room with its teammate.  Its own
+    fitness is f_monolithic; a behaviour arbitrator on it normally uses the derived fitness.
+    """
+
+    name = "rescue"
+    default_steps = 3000
+    phases = PHASES
+    end_on_collision = False
+
+    def fitness(self, out, batch, max_steps):
+        return f_monolithic(out, batch.waypoint_dist[out.sample], len(self.phases))
+
+
+class ReturnToRoom(_RescueArena):
+    """Paper §5.2.3: from the end of one of the four arms back to the room, the teammate in tow; f_maze with the
+    room as destination (4 configurations, one per arm)."""
+
+    name = "return-to-room"
+    default_steps = 1000
+
+    def fitness(self, out, batch, max_steps):
+        return f_maze(out, batch.goal_dist[out.sample], max_steps)
+
+
+Rescue.mode = "rescue"
+ReturnToRoom.mode = "return"
+
+TASKS: dict[str, type[Task]] = {
+    t.name: t for t in (SolveMaze, TurnLeft, TurnRight, FollowWall, ExitRoom, Rescue, ReturnToRoom)
+}

@@ -43,3 +43,23 @@ def f_derived(out: Outcomes, completed: np.ndarray, n_phases: int, max_steps: in
     share = np.where(started, (out.phase_valid[:, :n_phases] - out.phase_invalid[:, :n_phases]) / np.maximum(t_s, 1), 0)
     bonus = np.where(completed, (max_steps - out.steps) / float(max_steps), 0.0)
     return share.sum(axis=1) + bonus
+
+
+MONOLITHIC_BONUS = (1.0, 3.0, 5.0)
+
+
+def f_monolithic(
+    out: Outcomes, waypoint_dist: np.ndarray, n_phases: int, bonus: tuple[float, ...] = MONOLITHIC_BONUS
+) -> np.ndarray:
+    """Paper §5.1: per intermediate point i (room exit, teammate, back in the room) a bonus beta_i once reached,
+    and for the point being worked towards the gradient (D_i - d_i) / D_i, D_i the distance from the previous
+    point and d_i the closest the robot came.  Reaching a point counts beta_i + 1 (the full gradient)."""
+    f = np.zeros(out.steps.shape[0])
+    completed = out.status == REACHED_GOAL
+    for i in range(n_phases):
+        reached = (out.phase > i) | ((out.phase == i) & completed)
+        current = (out.phase == i) & ~completed
+        d_i = waypoint_dist[:, i]
+        grad = np.clip((d_i - np.nan_to_num(out.phase_min_dist[:, i], nan=np.inf)) / d_i, 0.0, 1.0)
+        f += np.where(reached, bonus[i] + 1.0, np.where(current, grad, 0.0))
+    return f

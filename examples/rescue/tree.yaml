@@ -1,0 +1,59 @@
+# Fig. 4 of the paper: the hierarchical rescue controller — three evolved behaviour arbitrators over four
+# evolved behaviour primitives. Children are evolved before parents; the main arbitrator uses the derived
+# fitness (paper §5.2.3): in the room "Exit Room" is the valid choice, in the maze "Solve Maze", once the
+# teammate is found "Return to Room".
+#
+# Scale: the `defaults` below are a reduced scale that this repository's 2-core machine evolves in minutes
+# (docs/reproduction.md states it beside the paper's). Delete `defaults` for the paper's scale
+# (10 runs x 100 genomes x 50 samples per node).
+#
+# Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
+#   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve)
+tree: rescue
+root: rescue
+results: trained
+defaults:
+  evolution: {runs: 4, population: 60, samples: 20}
+  posteval: {samples: 50}
+nodes:
+  rescue:
+    kind: evolved-arbitrator
+    task: rescue
+    inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right, near_robot]
+    hidden: 10
+    children: [exit-room, solve-maze, return-to-room]
+    fitness: derived
+    valid: {room: [exit-room], maze: [solve-maze], return: [return-to-room]}
+    evolution: {generations: 40}
+  exit-room:
+    kind: evolved-primitive
+    task: exit-room
+    inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
+    evolution: {generations: 60}
+  solve-maze:
+    kind: evolved-arbitrator
+    task: solve-maze
+    inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
+    children: [follow-wall, turn-left, turn-right]
+    evolution: {generations: 60}
+  return-to-room:
+    kind: evolved-arbitrator
+    task: return-to-room
+    inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
+    children: [follow-wall, turn-left, turn-right]
+    evolution: {generations: 40}
+  follow-wall:
+    kind: evolved-primitive
+    task: follow-wall
+    inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
+    evolution: {generations: 40}
+  turn-left:
+    kind: evolved-primitive
+    task: turn-left
+    inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
+    evolution: {generations: 60}
+  turn-right:
+    kind: evolved-primitive
+    task: turn-right
+    inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
+    evolution: {generations: 60}

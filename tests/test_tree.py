@@ -1,0 +1,199 @@
+"""tree.yaml: validation errors, Algorithm 1's order and cache (exactly the changed nodes and their ancestors
+are recomputed), `--from`, `--only`, `hevo status`, references to another tree, and a small hybrid T-maze
+evolution that learns."""
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from hevo.cli import main
+from hevo.config import ConfigError
+from hevo.pipeline import Resolver, evolve_tree
+from hevo.tree import load_tree
+
+ROOT = Path(__file__).resolve().parents[1]
+IR = "[ir_front_right, ir_right, ir_left, ir_front_left]"
+TREE = f"""\
+tree: small
+root: top
+work: work
+defaults:
+  evolution: {{generations: 1, runs: 1, population: 6, elites: 2, samples: 2}}
+  posteval: {{samples: 1}}
+  steps: 20
+  hidden: 2
+nodes:
+  top:
+    kind: evolved-arbitrator
+    task: solve-maze
+    inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
+    children: [left, fw, back]
+  back:
+    kind: evolved-arbitrator
+    task: return-to-room
+    inputs: {IR}
+    children: [left, tr]
+  left:
+    kind: evolved-primitive
+    task: turn-left
+    inputs: {IR}
+  fw:
+    kind: preprogrammed
+    behaviour: follow-wall
+  tr:
+    kind: preprogrammed
+    behaviour: turn-right
+    options: {{degrees: 85}}
+"""
+
+
+def write(tmp_path, text=TREE, name="tree.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def states(path):
+    res = Resolver(load_tree(path))
+    return {n: res.status(n).state for n in load_tree(path).order()}
+
+
+def test_order_cache_from_only_and_status(tmp_path):
+    p = write(tmp_path)
+    tree = load_tree(p)
+    assert tree.order() == ["left", "fw", "tr", "back", "top"]
+    assert states(p) == {"left": "missing", "fw": "done", "tr": "done", "back": "missing", "top": "missing"}
+    assert evolve_tree(tree) == ["left", "back", "top"]
+    assert set(states(p).values()) == {"done"}
+    assert json.loads((tmp_path / "trained" / "top.json").read_text())["children"] == ["left", "fw", "back"]
+    assert evolve_tree(load_tree(p)) == []  # everything cached
+    # a change to one node: that node and its ancestors only
+    p.write_text(TREE.replace("children: [left, tr]", "children: [left, tr]\n    hidden: 3"))
+    assert states(p) == {"left": "done", "fw": "done", "tr": "done", "back": "stale", "top": "stale"}
+    assert evolve_tree(load_tree(p)) == ["back", "top"]
+    # a preprogrammed child's parameters are part of its parents' keys
+    p.write_text(TREE.replace("degrees: 85", "degrees: 80"))
+    assert evolve_tree(load_tree(p)) == ["back", "top"]
+    assert evolve_tree(load_tree(p), start="left") == ["left", "back", "top"]
+    assert evolve_tree(load_tree(p), only="back") == []  # --only does not bypass the cache
+    (tmp_path / "trained" / "back.json").unlink()
+    assert evolve_tree(load_tree(p), only="back") == ["back"]
+    assert states(p)["top"] == "done"  # the re-evolved child is the same result: deterministic
+
+
+def test_only_needs_the_children_and_bad_node_names(tmp_path):
+    p = write(tmp_path)
+    with pytest.raises(ConfigError, match="children left have no current result"):
+        evolve_tree(load_tree(p), only="back")
+    with pytest.raises(ConfigError, match="--from nope: .* has no such node"):
+        evolve_tree(load_tree(p), start="nope")
+
+
+def test_cli_status_and_evolve(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    p = write(tmp_path)
+    r = CliRunner().invoke(main, ["evolve", str(p), "--only", "left"])
+    assert r.exit_code == 0, r.output
+    r = CliRunner().invoke(main, ["status", str(p), "--json"])
+    got = {n["name"]: n["state"] for n in json.loads(r.output)["nodes"]}
+    assert got["left"] == "done" and got["back"] == "missing"
+    r = CliRunner().invoke(main, ["evolve", str(p), "--out", "x"])
+    assert r.exit_code == 2 and "--out is for a node file" in r.output
+
+
+@pytest.mark.parametrize(
+    "edit, pattern",
+    [
+        (("children: [left, tr]", "children: [left, ghost]"), r":\d+: nodes.back.children: unknown node 'ghost'"),
+        (("children: [left, tr]", "children: [left, top]"), r"cycle top -> back -> top"),
+        (("behaviour: follow-wall", "behaviour: moonwalk"), r":\d+: nodes.fw.behaviour: expected one of follow-wall"),
+        (("kind: preprogrammed\n    behaviour: follow-wall", "kind: magic"), r"nodes.fw.kind: expected one of"),
+        (("options: {degrees: 85}", "options: {degrees: -1}"), r":\d+: nodes.tr.options.degrees: Input should be"),
+        (("options: {degrees: 85}", "options: {spin: 1}"), r"nodes.tr.options.spin: unknown key"),
+        (("root: top", "root: apex"), r":2: root: expected one of the nodes"),
+        (("children: [left, tr]", "children: [left]"), r"nodes.back: an evolved-arbitrator needs at least two"),
+        (("task: turn-left", "task: turn-left\n    children: [fw, tr]"), r"nodes.left: children: only an evolved-arb"),
+        (("task: return-to-room", "task: return-to-room\n    fitness: derived"), r"valid: derived fitness needs"),
+        (("inputs: " + IR + "\n    children: [left, tr]", "inputs: [ir_up]\n    children: [left, tr]"),
+         r"nodes.back.inputs: unknown sensor 'ir_up'"),
+        (("hidden: 2", "hidden: many"), r":\d+: nodes.top.hidden: Input should be a valid integer"),
+        (("tree: small", "tree: small\ncolour: red"), r":2: colour: unknown key"),
+    ],
+)  # fmt: skip
+def test_bad_trees_name_file_line_and_key(tmp_path, edit, pattern):
+    old, new = edit
+    assert old in TREE
+    p = write(tmp_path, TREE.replace(old, new, 1))
+    with pytest.raises(ConfigError) as err:
+        load_tree(p)
+    assert str(p) in str(err.value)
+    assert re.search(pattern, str(err.value)), str(err.value)
+    r = CliRunner().invoke(main, ["status", str(p)])
+    assert r.exit_code == 2 and "Traceback" not in r.output
+
+
+def test_derived_fitness_validation(tmp_path):
+    tree = TREE.replace(
+        "task: solve-maze",
+        "task: rescue\n    fitness: derived\n    valid: {room: [fw], maze: [left], return: [back, nope]}",
+    )
+    with pytest.raises(ConfigError, match=r"valid.return: expected some of the children"):
+        load_tree(write(tmp_path, tree))
+    ok = tree.replace("[back, nope]", "[back, fw]")
+    spec = load_tree(write(tmp_path, ok)).nodes["top"]
+    assert spec.valid_masks()[:3].tolist() == [0b010, 0b001, 0b110]
+
+
+def test_reference_to_another_trees_node(tmp_path):
+    write(tmp_path, TREE, "base.yaml")
+    other = f"""\
+tree: reuse
+root: top
+work: work2
+defaults:
+  evolution: {{generations: 1, runs: 1, population: 6, elites: 2, samples: 2}}
+  posteval: {{samples: 1}}
+  steps: 20
+  hidden: 2
+nodes:
+  top:
+    kind: evolved-arbitrator
+    task: turn-right
+    inputs: {IR}
+    children: [borrowed, fw]
+  borrowed: {{kind: reference, tree: base.yaml, node: left}}
+  fw: {{kind: preprogrammed, behaviour: follow-wall}}
+"""
+    p = write(tmp_path, other, "reuse.yaml")
+    with pytest.raises(ConfigError, match=r"refers to 'left' of .*base.yaml, which has no current result"):
+        evolve_tree(load_tree(p))
+    evolve_tree(load_tree(tmp_path / "base.yaml"), only="left")
+    assert evolve_tree(load_tree(p)) == ["top"]
+    genome = json.loads((tmp_path / "trained" / "left.json").read_text())["genome"]
+    prog = Resolver(load_tree(p)).program()
+    assert prog.names == ["top", "top/borrowed", "top/fw"]
+    start = prog.nodes[1, 6]
+    assert np.array_equal(prog.params[start : start + len(genome)], genome)
+    bad = other.replace("node: left", "node: right")
+    with pytest.raises(ConfigError, match=r"has no node 'right'"):
+        load_tree(write(tmp_path, bad, "bad.yaml"))
+
+
+def test_small_hybrid_tmaze_evolution_improves_over_random(tmp_path):
+    text = (ROOT / "examples" / "tmaze-hybrid" / "tree.yaml").read_text()
+    text = text.replace("results: trained", f"results: {tmp_path / 'trained'}\nwork: {tmp_path / 'work'}")
+    p = write(tmp_path, text)
+    tree = load_tree(p)
+    from hevo.pipeline import with_overrides
+
+    tree = with_overrides(tree, runs=1, generations=10, population=30, samples=12)
+    evolve_tree(tree)
+    r = json.loads((tmp_path / "trained" / "solve-maze.json").read_text())
+    best, mean = np.array(r["history"]["best"][0]), np.array(r["history"]["mean"][0])
+    assert best[-3:].mean() > 2 * mean[0], (best, mean)
+    assert r["best_solve_rate"] > 0.05
+    assert r["layout"] == [6, 10, 3] and len(r["genome"]) == 213

@@ -1,0 +1,75 @@
+"""Pictures for the reproduction report: arenas with trajectories, fitness trajectories (Fig. 5), box plots
+(Fig. 9).  matplotlib with the Agg backend, PNG files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Rectangle  # noqa: E402
+
+from hevo.sim.world import SampleBatch  # noqa: E402
+
+
+def arena(batch: SampleBatch, poses: np.ndarray, samples: list[int], path: Path, title: str) -> None:
+    """Each sample's walls (grey), lights (yellow), teammate (green) and the robot's path (coloured by time)."""
+    n = len(samples)
+    fig, axes = plt.subplots(1, n, figsize=(3.2 * n, 3.6), squeeze=False)
+    for ax, e in zip(axes[0], samples, strict=True):
+        s = e
+        r0, r1 = batch.rect_start[s], batch.rect_start[s + 1]
+        for x0, y0, x1, y1 in batch.rects[r0:r1]:
+            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.35", lw=0))
+        l0, l1 = batch.light_start[s], batch.light_start[s + 1]
+        if l1 > l0:
+            ax.plot(*batch.lights[l0:l1].T, "o", color="gold", ms=5)
+        if not np.isnan(batch.teammate[s, 0]):
+            ax.plot(*batch.teammate[s], "s", color="tab:green", ms=5)
+        p = poses[e]
+        ok = ~np.isnan(p[:, 0])
+        ax.scatter(p[ok, 0], p[ok, 1], c=np.arange(ok.sum()), cmap="viridis", s=1.5, lw=0)
+        ax.plot(*batch.start[s, :2], "o", color="tab:red", ms=4)
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f"sample {s} (config {batch.cfg[s]})", fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def fitness_trajectories(histories: dict[str, dict], path: Path) -> None:
+    """Per node: the best fitness per generation of every run (thin) and their mean (thick), like Fig. 5."""
+    n = len(histories)
+    fig, axes = plt.subplots(1, n, figsize=(3.4 * n, 2.8), squeeze=False)
+    for ax, (name, h) in zip(axes[0], histories.items(), strict=True):
+        best = [np.asarray(b) for b in h["best"]]
+        for b in best:
+            ax.plot(b, lw=0.6, color="0.6")
+        m = min(len(b) for b in best)
+        ax.plot(np.mean([b[:m] for b in best], axis=0), lw=1.8, color="tab:blue", label="mean of runs")
+        top = int(np.argmax([b[-1] for b in best]))
+        ax.plot(best[top], lw=1.2, color="tab:red", label="best run")
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("generation")
+        ax.set_ylabel("fitness")
+        ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def boxplot(groups: dict[str, np.ndarray], path: Path, ylabel: str, title: str) -> None:
+    fig, ax = plt.subplots(figsize=(1.2 + 1.1 * len(groups), 3.0))
+    ax.boxplot(list(groups.values()), tick_labels=list(groups.keys()))
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
