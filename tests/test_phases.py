@@ -1,0 +1,168 @@
+"""Tasks in phases (the rescue): phase changes in the kernel, the teammate that follows, derived and monolithic
+fitness on hand-built traces, and the rescue arena's layout."""
+
+import numpy as np
+import pytest
+
+from hevo.ctrnn import Layout
+from hevo.evaluate import keyed
+from hevo.preprogrammed import MoveForward
+from hevo.program import KIND_ARBITRATOR, Node, compile_program
+from hevo.sim.kernel import Outcomes, SimParams, simulate
+from hevo.sim.world import (
+    MAX_PHASES,
+    REACHED_GOAL,
+    REGION_ADVANCE,
+    REGION_GOAL,
+    REGION_NEUTRAL,
+    REGION_WRONG,
+    SENSORS,
+    TIME_EXPIRED,
+    SampleBuilder,
+)
+from hevo.tasks import TASKS
+from hevo.tasks.fitness import f_derived, f_monolithic
+
+QUIET = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False, teammate_lag=5)
+
+
+def corridor_of_phases(teammate=(2.5, 0.5)):
+    """An open strip of four 1 m cells: phase 0 ends entering cell 1, phase 1 when the teammate is met,
+    phase 2 reaches its goal in cell 3."""
+    n, a, g = REGION_NEUTRAL, REGION_ADVANCE, REGION_GOAL
+    layers = np.array([[[n, a, n, n]], [[n, n, n, n]], [[n, n, n, g]]], dtype=np.int8)
+    b = SampleBuilder()
+    b.add(
+        rects=np.zeros((0, 4)), start=(0.5, 0.5, 0.0), goal=(1.0, 0.5), goal_dist=0.5,
+        region_geom=(0.0, 0.0, 1.0, 1.0), region_labels=layers, region_outside=REGION_NEUTRAL,
+        waypoints=[(1.0, 0.5), teammate, (3.0, 0.5)], phase_on_near=1, teammate=teammate,
+        ir_rows=np.zeros(4, int), ir_offsets=np.zeros(4), seed=1, cfg=0,
+    )  # fmt: skip
+    return b.build()
+
+
+def always_second_child():
+    """An arbitrator whose outputs favour child 1 from its first step on (child 0 at step 0: all outputs 0)."""
+    lay = Layout(1, 1, 2)
+    g = np.zeros(lay.genome_length)
+    g[-2:] = [-3.0, 3.0]
+    kids = [MoveForward(speed=1.0).node("a"), MoveForward(speed=1.0).node("b")]
+    return compile_program(Node("arb", KIND_ARBITRATOR, [0], 1, kids, params=g))
+
+
+def test_phases_advance_by_region_and_by_meeting_the_teammate():
+    batch = corridor_of_phases()
+    prog = always_second_child()
+    valid = np.array([0b10, 0b01, 0b10, 0])
+    out, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=400, params=QUIET, valid=valid, record=1)
+    x = rec.poses[0, : out.steps[0], 0]
+    assert out.status[0] == REACHED_GOAL and out.phase[0] == 2
+    # 0.1 m/s from x = 0.5 after one cycle of latency: x(t) = 0.5 + 0.01 t
+    assert x[:5] == pytest.approx([0.5, 0.51, 0.52, 0.53, 0.54])
+    first_in_cell1 = int(np.argmax(x >= 1.0))
+    assert out.phase_steps[0, 0] == first_in_cell1 + 1
+    # the near sensor fires within 0.15 m of the teammate at x = 2.5
+    near = rec.sensors[0, : out.steps[0], SENSORS.index("near_robot")]
+    first_near = int(np.argmax(near > 0))
+    assert x[first_near - 1] == pytest.approx(2.35, abs=0.011)
+    assert out.phase_steps[0, 1] == first_near - first_in_cell1
+    # once found the teammate trails the robot (lag 5 cycles = 5 cm): the sensor stays on to the end
+    assert near[first_near:].min() == 1.0
+    assert out.phase_steps[0, :3].sum() == out.steps[0]
+    # the root chose child 0 at step 0 only: invalid once in phase 0, then valid; always invalid in phase 1
+    assert out.phase_invalid[0, 0] == 1 and out.phase_valid[0, 0] == out.phase_steps[0, 0] - 1
+    assert out.phase_valid[0, 1] == 0 and out.phase_invalid[0, 1] == out.phase_steps[0, 1]
+    assert out.phase_valid[0, 2] == out.phase_steps[0, 2]
+    # the closest approach to each phase's waypoint
+    assert out.phase_min_dist[0, 0] == pytest.approx(0.0, abs=0.011)
+    assert out.phase_min_dist[0, 1] == pytest.approx(0.14, abs=0.011)  # met at 0.15 m, then one more cycle
+
+
+def test_a_teammate_that_stays_is_lost_behind_the_robot():
+    batch = corridor_of_phases()
+    out, rec = simulate(
+        np.zeros((1, 0)), batch, program=always_second_child(), steps=400,
+        params=SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, teammate_lag=0), record=1,
+    )  # fmt: skip
+    near = rec.sensors[0, : out.steps[0], SENSORS.index("near_robot")]
+    on = np.flatnonzero(near)
+    assert on.size in (30, 31)  # from 2.35 to 2.65 m (0.01 m a cycle), then lost for good
+    assert np.all(np.diff(on) == 1)
+
+
+def outcomes(n=1, **kw):
+    base = dict(
+        steps=np.full(n, 1000), status=np.zeros(n, int), final_dist=np.zeros(n), min_dist=np.zeros(n),
+        collisions=np.zeros(n, int), sample=np.arange(n), genome=np.zeros(n, int), phase=np.zeros(n, int),
+        phase_steps=np.zeros((n, MAX_PHASES), int), phase_min_dist=np.full((n, MAX_PHASES), np.nan),
+        phase_valid=np.zeros((n, MAX_PHASES), int), phase_invalid=np.zeros((n, MAX_PHASES), int),
+    )  # fmt: skip
+    for k, v in kw.items():
+        base[k] = np.asarray(v)
+    return Outcomes(**base)
+
+
+def test_f_derived_on_hand_built_traces():
+    out = outcomes(
+        2, steps=[30, 500], phase_steps=[[10, 20, 0, 0], [100, 200, 200, 0]],
+        phase_valid=[[8, 15, 0, 0], [100, 150, 200, 0]], phase_invalid=[[2, 5, 0, 0], [0, 50, 0, 0]],
+    )  # fmt: skip
+    f = f_derived(out, np.array([False, True]), 3, 1000)
+    assert f == pytest.approx([(8 - 2) / 10 + (15 - 5) / 20, 1.0 + 0.5 + 1.0 + 0.5])
+
+
+def test_f_monolithic_on_hand_built_traces():
+    d = np.array([[1.0, 2.0, 2.0, 1.0]] * 3)
+    out = outcomes(
+        3, phase=[0, 1, 2], status=[TIME_EXPIRED, TIME_EXPIRED, REACHED_GOAL],
+        phase_min_dist=[[0.25, np.nan, np.nan, np.nan], [0.0, 0.5, np.nan, np.nan], [0.0, 0.1, 0.0, np.nan]],
+    )  # fmt: skip
+    f = f_monolithic(out, d, 3)
+    assert f == pytest.approx([0.75, 2.0 + 0.75, 2.0 + 4.0 + 6.0])
+
+
+def region(batch, s, layer, x, y):
+    g = batch.region_geom[s]
+    nx, ny = batch.region_shape[s]
+    i, j = int(np.floor((x - g[0]) / g[2])), int(np.floor((y - g[1]) / g[3]))
+    return batch.region_labels[batch.region_start[s] + layer * nx * ny + j * nx + i]
+
+
+def test_rescue_arena_layout():
+    task = TASKS["rescue"]()
+    batch = task.samples([keyed(4, 0, k) for k in range(4)], [0, 1, 2, 3])
+    assert batch.n_phases.tolist() == [3] * 4 and batch.phase_on_near.tolist() == [1] * 4
+    s = 0.3
+    for k in range(4):
+        cs = batch.region_geom[k, 2]
+        assert cs == pytest.approx(s, abs=0.011)
+        room = (batch.start[k, 0], batch.start[k, 1])
+        start_cell = (0.0, -5 * cs)
+        assert region(batch, k, 0, *start_cell) == REGION_ADVANCE
+        assert region(batch, k, 2, *room) == REGION_GOAL
+        assert region(batch, k, 0, *room) == REGION_NEUTRAL
+        mate = batch.teammate[k]
+        assert region(batch, k, 1, *mate) == REGION_NEUTRAL
+        # the three other arm ends are wrong in the maze and on the way back
+        ends = [(3 * cs, 1 * cs), (3 * cs, -3 * cs), (-3 * cs, 1 * cs), (-3 * cs, -3 * cs)]
+        others = [e for e in ends if np.hypot(e[0] - mate[0], e[1] - mate[1]) > 0.05]
+        assert len(others) == 3
+        assert all(region(batch, k, 1, *e) == REGION_WRONG for e in others)
+        assert all(region(batch, k, 2, *e) == REGION_WRONG for e in others)
+        # the door: no rectangle blocks the line from the room's top to the start corridor
+        r = batch.rects[batch.rect_start[k] : batch.rect_start[k + 1]]
+        door_y = batch.waypoints[k, 0, 1]
+        blocking = (r[:, 0] < 0.02) & (r[:, 2] > -0.02) & (r[:, 1] < door_y + 0.2) & (r[:, 3] > door_y - 0.2)
+        assert not blocking.any()
+
+
+def test_return_to_room_starts_at_an_arm_end_facing_back_with_the_teammate():
+    task = TASKS["return-to-room"]()
+    batch = task.samples([keyed(4, 1, k) for k in range(4)], [0, 1, 2, 3])
+    assert task.n_configs == 4 and batch.n_phases.tolist() == [1] * 4
+    for k in range(4):
+        assert np.allclose(batch.teammate[k], batch.start[k, :2])
+        # arm ends are 3 cells from the centre line: facing back means facing the junction in y (heading +-90 deg +- 20)
+        assert abs(abs(batch.start[k, 0]) - 3 * batch.region_geom[k, 2]) <= 0.05 + 1e-9
+        assert abs(abs(np.degrees(batch.start[k, 2])) - 90) <= 20.0 + 1e-9
+        assert batch.light_start[k + 1] == batch.light_start[k]  # no lights on the way back
