@@ -261,6 +261,7 @@ def evolve_node(res: Resolver, name: str, progress: Progress | None = None, fres
         "best_solve_rate": pe["best_solve_rate"],
         "mean_solve_rate": pe["mean_solve_rate"],
         "posteval": pe,
+        "evolution_seconds": round(float(sum(s.history["seconds"].sum() for s in states)), 1),
         "history": {k: [np.round(s.history[k], 6).tolist() for s in states] for k in ("best", "mean")},
     }
     tree.results_dir.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,106 @@
+"""Benchmark: hierarchical controllers in the compiled kernel against a plain CTRNN (issue: hierarchy).
+
+The same samples of the double T-maze (100 genomes x 50 samples, 500 cycles each, episodes not ended by
+collisions so every controller does the same number of steps) run with
+
+    plain      a 6-10-2 CTRNN (the monolithic T-maze network)
+    hybrid     the hybrid T-maze of Fig. 6: a 6-10-3 arbitrator over three preprogrammed primitives
+    rescue     the shape of Fig. 4: a 7-10-3 arbitrator over a 4-10-2 primitive and two 6-10-3 / 4-10-3
+               arbitrators over three 4-10-2 primitives each (random genomes everywhere)
+
+and prints robot steps per second and each hierarchy's throughput as a ratio of the plain one, measured in
+this run.  The issue's target: hybrid within 2x of plain (ratio >= 0.5).
+
+    python tools/bench_tree.py [--json] [--repeat N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from hevo.ctrnn import Layout
+from hevo.evaluate import keyed
+from hevo.preprogrammed import FollowWall, Turn
+from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
+from hevo.sim.kernel import SimParams, ctrnn_program, simulate
+from hevo.tasks import SolveMaze
+
+GENOMES, SAMPLES, STEPS = 100, 50, 500
+IR = [0, 1, 2, 3]
+IR_LIGHT = [0, 1, 2, 3, 4, 5]
+
+
+def _random_node(rng, name, kind, inputs, children=()):
+    n = Node(name, kind, inputs, 10, children=list(children))
+    n.params = rng.normal(0, 2, Layout(len(inputs), 10, n.n_outputs).genome_length)
+    return n
+
+
+def programs(rng: np.random.Generator) -> dict[str, Program]:
+    def pp():
+        turns = [Turn(behaviour="turn-left").node("tl"), Turn(behaviour="turn-right").node("tr")]
+        return [FollowWall().node("fw"), *turns]
+
+    def prims():
+        return [_random_node(rng, f"p{i}", KIND_PRIMITIVE, IR) for i in range(3)]
+
+    rescue = Node(
+        "rescue",
+        KIND_ARBITRATOR,
+        IR_LIGHT + [6],
+        10,
+        children=[
+            _random_node(rng, "exit", KIND_PRIMITIVE, IR),
+            _random_node(rng, "maze", KIND_ARBITRATOR, IR_LIGHT, prims()),
+            _random_node(rng, "back", KIND_ARBITRATOR, IR, prims()),
+        ],
+    )
+    return {
+        "plain": ctrnn_program(IR_LIGHT, 10),
+        "hybrid": compile_program(Node("arb", KIND_ARBITRATOR, IR_LIGHT, 10, children=pp())),
+        "rescue": compile_program(rescue),
+    }
+
+
+def rate(prog: Program, genomes: np.ndarray, batch, params: SimParams, repeat: int) -> float:
+    simulate(genomes[:2], batch, program=prog, steps=STEPS, params=params)  # load or compile
+    best = 0.0
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out, _ = simulate(genomes, batch, program=prog, steps=STEPS, params=params)
+        best = max(best, out.steps.sum() / (time.perf_counter() - t0))
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    rng = np.random.default_rng(0)
+    task = SolveMaze()
+    batch = task.samples([keyed(0, 0, k) for k in range(SAMPLES)], [k % 4 for k in range(SAMPLES)])
+    params = SimParams(end_on_collision=False)
+    result = {"workload": f"double T-maze, {GENOMES} genomes x {SAMPLES} samples x {STEPS} cycles", "steps_per_s": {}}
+    for name, prog in programs(rng).items():
+        # the node under evolution (plain, hybrid) takes random genomes; the rescue shape is fully random already
+        genomes = rng.normal(0, 2, (GENOMES, prog.evolve_length))
+        result["steps_per_s"][name] = round(rate(prog, genomes, batch, params, args.repeat))
+    plain = result["steps_per_s"]["plain"]
+    result["ratio_to_plain"] = {k: round(v / plain, 3) for k, v in result["steps_per_s"].items()}
+    result["hybrid_within_2x"] = result["ratio_to_plain"]["hybrid"] >= 0.5
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(result["workload"])
+    for k, v in result["steps_per_s"].items():
+        print(f"  {k:7s} {v / 1e6:6.2f} M robot steps/s  ({result['ratio_to_plain'][k]:.2f} x plain)")
+    print(f"  hybrid within 2x of plain: {result['hybrid_within_2x']}")
+
+
+if __name__ == "__main__":
+    main()
