@@ -21,7 +21,8 @@ Semantics, defined here once (REFERENCE.md §3, paper §3 and §6):
 - A locking preprogrammed behaviour (turn 90 degrees) holds control until its script ends: while it runs every
   arbitrator above it keeps integrating its inputs, but its choice is ignored.  When the script ends the lock
   is released and the behaviour rewinds, so choosing it again starts a new turn.
-- Each node reads only its own sensors.  A primitive's two outputs are wheel commands in [0, 1] (0.5 = stop).
+- Each node reads only its own sensors.  A primitive's outputs are wheel commands in [0, 1] (0.5 = stop) and,
+  for a third output, the clean actuator (on above 0.5).  `wheels` = [left, right, clean].
 """
 
 from __future__ import annotations
@@ -37,8 +38,9 @@ from hevo.sim.jitopts import FASTMATH
 # node kinds
 KIND_PRIMITIVE, KIND_ARBITRATOR, KIND_PREPROGRAMMED = 0, 1, 2
 # preprogrammed behaviours: a linear reflex of the node's inputs (follow wall, move forward), a timed
-# motion script (turn 90 degrees, locking)
-PP_NONE, PP_LINEAR, PP_SCRIPT = 0, 1, 2
+# motion script (turn 90 degrees, locking), an offline behaviour (push button: the robot stands still for the
+# cycle; the simulator applies its end result and advances the clock, the robot calls a hardware hook)
+PP_NONE, PP_LINEAR, PP_SCRIPT, PP_OFFLINE = 0, 1, 2, 3
 # columns of `nodes`
 K_KIND, K_NIN, K_NHID, K_NOUT, K_IN, K_CHILD, K_PARAM, K_FSTATE, K_ISTATE, K_END, K_PP, K_LOCKING = range(12)
 NCOL = 12
@@ -56,10 +58,11 @@ class Node:
     params: np.ndarray | None = None  # CTRNN genome or preprogrammed arguments; None = the genome under evolution
     pp: int = PP_NONE
     locking: bool = False
+    n_out: int = 2  # a primitive's outputs: the two wheels, and optionally the clean actuator
 
     @property
     def n_outputs(self) -> int:
-        return len(self.children) if self.kind == KIND_ARBITRATOR else 2
+        return len(self.children) if self.kind == KIND_ARBITRATOR else self.n_out
 
     def param_length(self) -> int:
         if self.kind == KIND_PREPROGRAMMED:
@@ -218,6 +221,10 @@ def _step_preprogrammed(nodes, links, params, n, ist, sv, wheels):
         wheels[0] = min(max(wl, 0.0), 1.0)
         wheels[1] = min(max(wr, 0.0), 1.0)
         return
+    if nodes[n, K_PP] == PP_OFFLINE:  # params: duration in cycles, reach; the kernel applies the end result
+        wheels[0] = 0.5
+        wheels[1] = 0.5
+        return
     # PP_SCRIPT: params: n_segments, then (left, right, steps) per segment
     s = nodes[n, K_ISTATE]
     seg = ist[s]
@@ -269,8 +276,10 @@ def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
             o0 = nodes[n, K_FSTATE] + 3 * nodes[n, K_NHID]
             wheels[0] = fs[o0]
             wheels[1] = fs[o0 + 1]
+            wheels[2] = fs[o0 + 2] if nodes[n, K_NOUT] > 2 else 0.0
             return n
         else:
+            wheels[2] = 0.0
             _step_preprogrammed(nodes, links, params, n, ist, sv, wheels)
             return n
 
@@ -289,14 +298,14 @@ class Controller:
         self.fs = np.zeros(prog.n_fstate)
         self.ist = np.zeros(prog.n_istate, dtype=np.int64)
         self.xin = np.zeros(max_inputs(prog))
-        self.wheels = np.zeros(2)
+        self.wheels = np.zeros(3)
         self.reset()
 
     def reset(self) -> None:
         program_reset(self.prog.nodes, self.params, self.fs, self.ist)
 
     def step(self, sensors: np.ndarray) -> tuple[np.ndarray, str]:
-        """Wheel commands in [0, 1] and the path of the active primitive."""
+        """[left, right, clean] commands in [0, 1] and the path of the active primitive."""
         sv = np.ascontiguousarray(sensors, dtype=np.float64)
         p = self.prog
         leaf = program_step(

@@ -21,6 +21,7 @@ def outcomes(**kw):
         collisions=np.zeros(n, int), sample=np.arange(n), genome=np.zeros(n, int), phase=np.zeros(n, int),
         phase_steps=np.zeros((n, MAX_PHASES), int), phase_min_dist=np.full((n, MAX_PHASES), np.nan),
         phase_valid=np.zeros((n, MAX_PHASES), int), phase_invalid=np.zeros((n, MAX_PHASES), int),
+        cleaned=np.zeros(n, int), crossings=np.zeros(n, int), doors_opened=np.zeros(n, int),
     )  # fmt: skip
     base.update({k: np.asarray(v) for k, v in kw.items()})
     return Outcomes(**base)

@@ -14,7 +14,18 @@ from dataclasses import astuple, dataclass
 import numba as nb
 import numpy as np
 
-from hevo.program import K_ISTATE, K_KIND, KIND_ARBITRATOR, Program, max_inputs, program_reset, program_step
+from hevo.program import (
+    K_ISTATE,
+    K_KIND,
+    K_PARAM,
+    K_PP,
+    KIND_ARBITRATOR,
+    PP_OFFLINE,
+    Program,
+    max_inputs,
+    program_reset,
+    program_step,
+)
 from hevo.sim.geometry import GRID_CELL, grid_cell, push_out, ray_rect
 from hevo.sim.jitopts import FASTMATH
 from hevo.sim.rng import normal
@@ -39,6 +50,8 @@ from hevo.sim.world import (
 )
 
 N_SENSORS = len(SENSORS)
+DUST0 = SENSORS.index("dust_0")
+BUTTON0 = SENSORS.index("button_left")
 N_RAYS = 7
 IR_ANGLES_DEG_ARR = np.array(IR_ANGLES_DEG)
 
@@ -64,6 +77,15 @@ class SimParams:
     end_on_collision: bool = True
     jbot_compat: bool = True  # CTRNN output-accumulation quirk (hevo.ctrnn)
     teammate_lag: int = 0  # once found, the teammate follows the robot's trail this many steps behind (0: stays)
+    # two rooms (paper §7)
+    dust_range: float = 0.3  # m from the body edge
+    dust_cone_deg: float = 22.5  # half-angle of each of the 8 dust sensors
+    button_range: float = 1.0
+    button_cone_deg: float = 45.0  # half-angle of each of the 2 button sensors
+    clean_reach: float = 0.05  # a spot this close to the body edge is cleaned
+    dust_period: int = 100  # cycles between dust spots (10 s)
+    dust_max: int = 5  # spots present at most
+    door_open: int = 400  # cycles the doors stay open after a button press (40 s)
 
     def to_array(self) -> np.ndarray:
         return np.array([float(v) for v in astuple(self)], dtype=np.float64)
@@ -87,7 +109,15 @@ class SimParams:
     P_END_ON_COLLISION,
     P_JBOT,
     P_TEAMMATE_LAG,
-) = range(17)
+    P_DUST_RANGE,
+    P_DUST_CONE,
+    P_BUTTON_RANGE,
+    P_BUTTON_CONE,
+    P_CLEAN_REACH,
+    P_DUST_PERIOD,
+    P_DUST_MAX,
+    P_DOOR_OPEN,
+) = range(25)
 
 
 @dataclass
@@ -111,6 +141,9 @@ class Outcomes:
     phase_min_dist: np.ndarray  # (E, MAX_PHASES), NaN for phases never entered
     phase_valid: np.ndarray  # (E, MAX_PHASES)
     phase_invalid: np.ndarray  # (E, MAX_PHASES)
+    cleaned: np.ndarray  # dust spots cleaned
+    crossings: np.ndarray  # moves from one room to the other
+    doors_opened: np.ndarray  # button presses that opened the doors
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
@@ -125,7 +158,7 @@ def _region(geom, shape, outside, start, labels, s, x, y, layer_off):
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
 def _ir_sensors(
     s, x, y, cos_t, sin_t, rects, cand_lo, cand_hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
-    dist_cm, avg, ref, std, row_of, offsets, p, rng, spare, vals, near, out,
+    dist_cm, avg, ref, std, row_of, offsets, p, rng, spare, vals, near, out, rect_door, doors_open,
 ):  # fmt: skip
     """The four IR readings: per ray the nearest valid hit, mapped through the sensor's row; mean of top 4."""
     ir_range = p[P_IR_RANGE]
@@ -143,6 +176,8 @@ def _ir_sensors(
         n_near = 0
         for c in range(cand_lo, cand_hi):
             q = items[c]
+            if doors_open and rect_door[q]:
+                continue
             ex = max(rects[q, 0] - ox, 0.0, ox - rects[q, 2])
             ey = max(rects[q, 1] - oy, 0.0, oy - rects[q, 3])
             if ex * ex + ey * ey <= ir_range * ir_range:
@@ -181,6 +216,48 @@ def _light_boost(ir, k, boost, rng, spare):
     ir[k] = min(1.0, (ir[k] + (1.0 - ir[k]) * boost) * (1.0 + 0.1 * normal(rng, spare)))
 
 
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _room_sensors(x, y, th, spots, alive, buttons, s, p, sv):
+    """Two rooms (paper §7): 8 dust sensors (1 - d / range of the nearest spot in each 45-degree cone, d from
+    the body edge) and 2 button sensors at +-30 degrees (1 - d / range of the nearest button, in its cone)."""
+    dust_cos = np.cos(np.radians(p[P_DUST_CONE]))
+    rng_d = p[P_DUST_RANGE]
+    for k in range(8):
+        sv[DUST0 + k] = 0.0
+    for q in range(spots.shape[0]):
+        if not alive[q]:
+            continue
+        dx = spots[q, 0] - x
+        dy = spots[q, 1] - y
+        dc = np.sqrt(dx * dx + dy * dy)
+        d = max(dc - ROBOT_RADIUS, 0.0)
+        if d > rng_d:
+            continue
+        for k in range(8):
+            a = th + np.radians(45.0 * k)
+            if dc <= 1e-9 or (dx * np.cos(a) + dy * np.sin(a)) / dc >= dust_cos:
+                sv[DUST0 + k] = max(sv[DUST0 + k], 1.0 - d / rng_d)
+    best = -1
+    bd = 1e300
+    for q in range(buttons.shape[1]):
+        if np.isnan(buttons[s, q, 0]):
+            continue
+        dq = np.sqrt((buttons[s, q, 0] - x) ** 2 + (buttons[s, q, 1] - y) ** 2)
+        if dq < bd:
+            bd = dq
+            best = q
+    button_cos = np.cos(np.radians(p[P_BUTTON_CONE]))
+    for k in range(2):
+        sv[BUTTON0 + k] = 0.0
+        if best < 0 or bd > p[P_BUTTON_RANGE]:
+            continue
+        a = th + np.radians(30.0 if k == 0 else -30.0)
+        dx = buttons[s, best, 0] - x
+        dy = buttons[s, best, 1] - y
+        if bd <= 1e-9 or (dx * np.cos(a) + dy * np.sin(a)) / bd >= button_cos:
+            sv[BUTTON0 + k] = 1.0 - bd / p[P_BUTTON_RANGE]
+
+
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, parallel=True)
 def run_kernel(
     nodes, links, params, evo_off, evo_len, n_fstate, n_istate, n_xin, valid,
@@ -188,9 +265,10 @@ def run_kernel(
     rects, grid_origin, grid_shape, grid_base, cell_start, items,
     start, waypoints, region_geom, region_shape, region_outside, region_start, region_labels, n_phases,
     phase_on_near, lights, light_start, teammate, ir_rows, ir_offsets, seeds,
+    rect_door, areas, dust_events, buttons, goal_radius, goal_on_doors,
     dist_cm, avg, ref, std, p,
     out_steps, out_status, out_final, out_min, out_coll, out_phase, ph_steps, ph_min, ph_valid, ph_invalid,
-    traj, sens_log, leaf_log,
+    out_clean, out_cross, out_doors, traj, sens_log, leaf_log,
 ):  # fmt: skip
     """Run every episode e = (genome ep_genome[e], sample ep_sample[e]) to its end, the controller being the
     compiled program (`hevo.program`) with the genome written at `evo_off`.
@@ -220,6 +298,9 @@ def run_kernel(
     max_speed = p[P_MAX_SPEED]
     wheel_noise = p[P_WHEEL_NOISE]
     end_on_coll = p[P_END_ON_COLLISION] != 0.0
+    dust_max = int(p[P_DUST_MAX])
+    period = int(p[P_DUST_PERIOD])
+    n_events = dust_events.shape[1]
     n_rec = traj.shape[0]
     max_cand = 1
     for c in range(cell_start.shape[0] - 1):
@@ -238,7 +319,7 @@ def run_kernel(
         fs = np.zeros(n_fstate)
         ist = np.zeros(n_istate, dtype=np.int64)
         x_in = np.empty(n_xin)
-        wheels = np.zeros(2)
+        wheels = np.zeros(3)
         trail = np.zeros((lag + 1, 2))
         sv = np.zeros(N_SENSORS)
         vals = np.empty(N_RAYS)
@@ -269,10 +350,32 @@ def run_kernel(
         dmin = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
         for q in range(ph_min.shape[1]):
             ph_min[e, q] = np.nan
+        # two rooms: dust spots, doors, crossings
+        spots = np.zeros((max(dust_max, 1), 2))
+        alive = np.zeros(max(dust_max, 1), dtype=np.bool_)
+        has_dust = not np.isnan(dust_events[s, 0, 0])
+        two_rooms = not np.isnan(areas[s, 0, 0])
+        next_event = 0
+        door_timer = 0
+        last_room = -1
+        n_clean = 0
+        n_cross = 0
+        n_doors = 0
         status = TIME_EXPIRED
         n_coll = 0
         t_used = steps
-        for t in range(steps):
+        t = 0
+        while t < steps:
+            doors_open = door_timer > 0
+            while has_dust and next_event < n_events and next_event * period <= t:
+                if not np.isnan(dust_events[s, next_event, 0]) and alive.sum() < dust_max:
+                    for q in range(dust_max):
+                        if not alive[q]:
+                            alive[q] = True
+                            spots[q, 0] = dust_events[s, next_event, 0]
+                            spots[q, 1] = dust_events[s, next_event, 1]
+                            break
+                next_event += 1
             cos_t = np.cos(th)
             sin_t = np.sin(th)
             # --- sensors ---
@@ -284,7 +387,7 @@ def run_kernel(
                 hi = cell_start[c + 1]
             _ir_sensors(
                 s, x, y, cos_t, sin_t, rects, lo, hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
-                dist_cm, avg, ref, std, ir_rows, ir_offsets, p, rng, spare, vals, near_buf, ir,
+                dist_cm, avg, ref, std, ir_rows, ir_offsets, p, rng, spare, vals, near_buf, ir, rect_door, doors_open,
             )  # fmt: skip
             # light flashes: side 0 = left (+90 deg), side 1 = right (-90 deg)
             sensed0 = False
@@ -345,6 +448,8 @@ def run_kernel(
                     elif near_seen:
                         near_lost = True
             sv[6] = near
+            if has_dust or two_rooms:
+                _room_sensors(x, y, th, spots, alive, buttons, s, p, sv)
             if t < traj.shape[1] and e < n_rec:
                 for k in range(N_SENSORS):
                     sens_log[e, t, k] = sv[k]
@@ -365,6 +470,34 @@ def run_kernel(
             vr = min(max(vr, -max_speed), max_speed)
             vl_prev = (wheels[0] - 0.5) * 2.0 * max_speed
             vr_prev = (wheels[1] - 0.5) * 2.0 * max_speed
+            if wheels[2] > 0.5:  # the clean actuator: the nearest spot in reach goes, else the robot stops
+                best = -1
+                bd = p[P_CLEAN_REACH] + ROBOT_RADIUS
+                for q in range(dust_max):
+                    if alive[q]:
+                        dq = np.sqrt((spots[q, 0] - x) ** 2 + (spots[q, 1] - y) ** 2)
+                        if dq <= bd:
+                            bd = dq
+                            best = q
+                if best >= 0:
+                    alive[best] = False
+                    n_clean += 1
+                else:
+                    vl_prev = 0.0
+                    vr_prev = 0.0
+            skip = 0
+            opened = False
+            if nodes[leaf, K_PP] == PP_OFFLINE:  # push button: end result applied, clock advanced
+                p0 = nodes[leaf, K_PARAM]
+                skip = max(int(prm[p0]) - 1, 0)
+                for q in range(buttons.shape[1]):
+                    if (buttons[s, q, 0] - x) ** 2 + (buttons[s, q, 1] - y) ** 2 <= prm[p0 + 1] ** 2:
+                        opened = True
+                if opened:
+                    door_timer = int(p[P_DOOR_OPEN]) + 1
+                    n_doors += 1
+                vl_prev = 0.0
+                vr_prev = 0.0
             v = 0.5 * (vl + vr)
             x += DT * v * cos_t
             y += DT * v * sin_t
@@ -375,12 +508,30 @@ def run_kernel(
             if c >= 0:
                 for ci in range(cell_start[c], cell_start[c + 1]):
                     q = items[ci]
+                    if doors_open and rect_door[q]:
+                        continue
                     x, y, hit = push_out(x, y, ROBOT_RADIUS, rects[q, 0], rects[q, 1], rects[q, 2], rects[q, 3])
                     touched = touched or hit
             if e < n_rec:
-                traj[e, t, 0] = x
-                traj[e, t, 1] = y
-                traj[e, t, 2] = th
+                for q in range(t, min(t + skip + 1, traj.shape[1])):
+                    traj[e, q, 0] = x
+                    traj[e, q, 1] = y
+                    traj[e, q, 2] = th
+                    if q > t:
+                        leaf_log[e, q] = leaf
+                        for k in range(N_SENSORS):
+                            sens_log[e, q, k] = sv[k]
+            t += skip
+            door_timer = max(door_timer - 1 - skip, 0)
+            if two_rooms:
+                room = -1
+                for q in range(2):
+                    if areas[s, q, 0] <= x <= areas[s, q, 2] and areas[s, q, 1] <= y <= areas[s, q, 3]:
+                        room = q
+                if room >= 0:
+                    if last_room >= 0 and room != last_room:
+                        n_cross += 1
+                    last_room = room
             if lag > 0:
                 trail[t % (lag + 1), 0] = x
                 trail[t % (lag + 1), 1] = y
@@ -392,8 +543,12 @@ def run_kernel(
                 n_coll += 1
                 if end_on_coll:
                     status = COLLIDED
-                    t_used = t + 1
+                    t_used = min(t + 1, steps)
                     break
+            if (goal_radius[s] > 0.0 and d - ROBOT_RADIUS <= goal_radius[s]) or (opened and goal_on_doors[s]):
+                status = REACHED_GOAL
+                t_used = min(t + 1, steps)
+                break
             lab = _region(
                 region_geom, region_shape, region_outside, region_start, region_labels, s, x, y, phase * layer
             )
@@ -404,15 +559,15 @@ def run_kernel(
                 gy = waypoints[s, phase, 1]
                 dmin = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
                 ph_min[e, phase] = dmin
-                continue
-            if lab == REGION_GOAL:
+            elif lab == REGION_GOAL:
                 status = REACHED_GOAL
-                t_used = t + 1
+                t_used = min(t + 1, steps)
                 break
-            if lab == REGION_WRONG:
+            elif lab == REGION_WRONG:
                 status = WRONG_WAY
-                t_used = t + 1
+                t_used = min(t + 1, steps)
                 break
+            t += 1
         if e < n_rec:
             for t in range(t_used, traj.shape[1]):
                 traj[e, t, 0] = np.nan
@@ -422,6 +577,9 @@ def run_kernel(
         out_min[e] = dmin
         out_coll[e] = n_coll
         out_phase[e] = phase
+        out_clean[e] = n_clean
+        out_cross[e] = n_cross
+        out_doors[e] = n_doors
 
 
 @dataclass
@@ -484,6 +642,9 @@ def simulate(
         phase_min_dist=np.zeros((n_e, MAX_PHASES)),
         phase_valid=np.zeros((n_e, MAX_PHASES), dtype=np.int64),
         phase_invalid=np.zeros((n_e, MAX_PHASES), dtype=np.int64),
+        cleaned=np.zeros(n_e, dtype=np.int64),
+        crossings=np.zeros(n_e, dtype=np.int64),
+        doors_opened=np.zeros(n_e, dtype=np.int64),
     )
     n_rec = min(record, n_e)
     t_rec = steps if n_rec else 0
@@ -500,9 +661,11 @@ def simulate(
         batch.region_start, batch.region_labels, batch.n_phases, batch.phase_on_near,
         batch.lights, batch.light_start, batch.teammate,
         batch.ir_rows, batch.ir_offsets, batch.seeds,
+        batch.rect_door, batch.areas, batch.dust_events, batch.buttons, batch.goal_radius, batch.goal_on_doors,
         tab.distances_cm, tab.avg, tab.ref, tab.std, params.to_array(),
         out.steps, out.status, out.final_dist, out.min_dist, out.collisions, out.phase, out.phase_steps,
-        out.phase_min_dist, out.phase_valid, out.phase_invalid, traj, sens, leaves,
+        out.phase_min_dist, out.phase_valid, out.phase_invalid, out.cleaned, out.crossings, out.doors_opened,
+        traj, sens, leaves,
     )  # fmt: skip
     if n_rec:
         for e in range(n_rec):

@@ -29,9 +29,17 @@ SENSORS = (
     "light_left",  # ambient of the +90 deg IR, flash detector
     "light_right",  # ambient of the -90 deg IR, flash detector
     "near_robot",  # teammate within range
+    # two rooms (paper §7): eight dust-spot sensors around the body, two button sensors
+    *(f"dust_{k}" for k in range(8)),  # at k * 45 deg from forward, left positive
+    "button_left",  # +30 deg
+    "button_right",  # -30 deg
 )
 IR_ANGLES_DEG = (-17.0, -90.0, 90.0, 17.0)
+DUST_ANGLES_DEG = tuple(45.0 * k for k in range(8))
+BUTTON_ANGLES_DEG = (30.0, -30.0)
 ACTUATORS = ("wheel_left", "wheel_right")
+CLEAN_ACTUATOR = "clean"  # a primitive's optional third output: clean a spot when above 0.5
+MAX_BUTTONS = 2
 
 # Region labels: what entering a region means for the sample.  ADVANCE moves a task in phases (rescue: room,
 # maze, return) to its next phase; each phase has its own layer of labels.
@@ -60,6 +68,12 @@ class SampleBatch:
     waypoints: np.ndarray  # (S, MAX_PHASES, 2) the point each phase measures distance to
     waypoint_dist: np.ndarray  # (S, MAX_PHASES) D_i: from the previous waypoint (or the start) to this one
     phase_on_near: np.ndarray  # (S,) the phase that ends when the near-robot sensor fires (-1: none)
+    rect_door: np.ndarray  # (N,) bool: the rectangle is a door, absent while the doors are open
+    areas: np.ndarray  # (S, 2, 4) the two rooms' interiors (crossings, dust), NaN when there are none
+    dust_events: np.ndarray  # (S, K, 2) where the k-th dust spot appears (every dust period), NaN: none
+    buttons: np.ndarray  # (S, MAX_BUTTONS, 2) NaN when absent
+    goal_radius: np.ndarray  # (S,) reaching within this of the waypoint (body edge) is the goal; 0: unused
+    goal_on_doors: np.ndarray  # (S,) bool: opening the doors is the goal
     lights: np.ndarray  # (L, 2) positions of the lights active in each sample
     light_start: np.ndarray  # (S+1,)
     teammate: np.ndarray  # (S, 2), NaN when there is none
@@ -94,6 +108,12 @@ class SampleBuilder:
         region_outside: int,
         waypoints: list[tuple[float, float]] | None = None,
         phase_on_near: int = -1,
+        rect_door: np.ndarray | None = None,
+        areas: np.ndarray | None = None,
+        dust_events: np.ndarray | None = None,
+        buttons: np.ndarray | None = None,
+        goal_radius: float = 0.0,
+        goal_on_doors: bool = False,
         lights: np.ndarray | None = None,
         teammate: tuple[float, float] | None = None,
         ir_rows: np.ndarray,
@@ -132,6 +152,17 @@ class SampleBuilder:
             region_start[i] = total
             total += r["region_labels"].size
         lights = [r["lights"] for r in rows if r["lights"] is not None and len(r["lights"])]
+        n_events = max([0 if r["dust_events"] is None else len(r["dust_events"]) for r in rows])
+        dust = np.full((s, max(n_events, 1), 2), np.nan)
+        areas = np.full((s, 2, 4), np.nan)
+        buttons = np.full((s, MAX_BUTTONS, 2), np.nan)
+        for i, r in enumerate(rows):
+            if r["dust_events"] is not None and len(r["dust_events"]):
+                dust[i, : len(r["dust_events"])] = r["dust_events"]
+            if r["areas"] is not None:
+                areas[i] = r["areas"]
+            if r["buttons"] is not None and len(r["buttons"]):
+                buttons[i, : len(r["buttons"])] = r["buttons"]
         return SampleBatch(
             rects=np.concatenate([np.asarray(r["rects"], dtype=np.float64).reshape(-1, 4) for r in rows]),
             rect_start=rect_start,
@@ -147,6 +178,19 @@ class SampleBuilder:
             waypoints=waypoints,
             waypoint_dist=waypoint_dist,
             phase_on_near=np.array([r["phase_on_near"] for r in rows], dtype=np.int64),
+            rect_door=np.concatenate(
+                [
+                    np.zeros(len(r["rects"]), dtype=bool)
+                    if r["rect_door"] is None
+                    else np.asarray(r["rect_door"], bool)
+                    for r in rows
+                ]
+            ),
+            areas=areas,
+            dust_events=dust,
+            buttons=buttons,
+            goal_radius=np.array([r["goal_radius"] for r in rows], dtype=np.float64),
+            goal_on_doors=np.array([r["goal_on_doors"] for r in rows], dtype=np.bool_),
             lights=np.concatenate(lights).astype(np.float64) if lights else np.zeros((0, 2)),
             light_start=light_start,
             teammate=np.array(
