@@ -16,7 +16,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from hevo.sim.world import ACTUATORS, MAX_PHASES, SENSORS
+from hevo.sim.world import ACTUATORS, CLEAN_ACTUATOR, MAX_PHASES, SENSORS
 from hevo.tasks import TASKS, Task
 from hevo.tasks.maze import MazeFileError
 
@@ -106,8 +106,8 @@ class NodeConfig(_Strict):
     @field_validator("outputs")
     @classmethod
     def _outputs(cls, v: list[str]) -> list[str]:
-        if v != list(ACTUATORS):
-            raise ValueError(f"a behaviour primitive drives {list(ACTUATORS)}")
+        if v not in (list(ACTUATORS), [*ACTUATORS, CLEAN_ACTUATOR]):
+            raise ValueError(f"a behaviour primitive drives {list(ACTUATORS)}, optionally with {CLEAN_ACTUATOR!r}")
         return v
 
     @model_validator(mode="after")
@@ -139,7 +139,7 @@ class NodeConfig(_Strict):
     # -- derived --
     @property
     def n_outputs(self) -> int:
-        return len(self.children) if self.kind == "evolved-arbitrator" else 2
+        return len(self.children) if self.kind == "evolved-arbitrator" else len(self.outputs)
 
     def valid_masks(self) -> np.ndarray | None:
         """Per task phase, the bit mask of valid children (derived fitness); None for task fitness."""

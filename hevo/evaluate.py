@@ -38,7 +38,7 @@ class Subject:
     @classmethod
     def primitive(cls, config: NodeConfig) -> Subject:
         """A stand-alone behaviour primitive (a single node file)."""
-        return cls(config, config.make_task(), ctrnn_program(config.input_ids, config.hidden))
+        return cls(config, config.make_task(), ctrnn_program(config.input_ids, config.hidden, config.n_outputs))
 
     @property
     def genome_length(self) -> int:
@@ -50,17 +50,17 @@ def generation_samples(subject: Subject, run: int, generation: int) -> SampleBat
     ev = subject.config.evolution
     task = subject.task
     n = ev.samples
-    return task.samples(
-        [keyed(ev.seed, SAMPLES, run, generation, k) for k in range(n)], [k % task.n_configs for k in range(n)]
-    )
+    cfgs = task.train_configs
+    seeds = [keyed(ev.seed, SAMPLES, run, generation, k) for k in range(n)]
+    return task.samples(seeds, [cfgs[k % len(cfgs)] for k in range(n)])
 
 
 def posteval_samples(subject: Subject, per_config: int) -> SampleBatch:
     """`per_config` samples of every environment configuration; the same for every run of the node."""
     seed = subject.config.evolution.seed
     task = subject.task
-    cfgs = [c for c in range(task.n_configs) for _ in range(per_config)]
-    idx = [k for _ in range(task.n_configs) for k in range(per_config)]
+    cfgs = [c for c in task.posteval_configs for _ in range(per_config)]
+    idx = [k for _ in task.posteval_configs for k in range(per_config)]
     return task.samples([keyed(seed, POSTEVAL, c, k) for c, k in zip(cfgs, idx, strict=True)], cfgs)
 
 

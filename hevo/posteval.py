@@ -21,6 +21,8 @@ class RunScore:
     fitness_mean: float
     fitness_sd: float
     per_config_solve_rate: list[float]
+    per_config_fitness: list[float]
+    crossings_mean: float
 
 
 def load_node_dir(out: Path) -> NodeConfig:
@@ -54,7 +56,8 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None) ->
     ev = evaluate(subject, genomes, batch)
     scores = []
     for i, (r, s) in enumerate(zip(runs, states, strict=True)):
-        per_cfg = [float(ev.solved[i, batch.cfg == c].mean()) for c in range(task.n_configs)]
+        per_cfg = [float(ev.solved[i, batch.cfg == c].mean()) for c in task.posteval_configs]
+        per_cfg_fit = [float(ev.fitness[i, batch.cfg == c].mean()) for c in task.posteval_configs]
         scores.append(
             RunScore(
                 run=r,
@@ -63,18 +66,27 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None) ->
                 fitness_mean=float(ev.fitness[i].mean()),
                 fitness_sd=float(ev.fitness[i].std()),
                 per_config_solve_rate=per_cfg,
+                per_config_fitness=per_cfg_fit,
+                crossings_mean=float(ev.outcomes.crossings[i * batch.size : (i + 1) * batch.size].mean()),
             )
         )
-    best = max(scores, key=lambda s: (s.solve_rate, s.fitness_mean))
+    if task.select_by == "fitness":
+        best = max(scores, key=lambda s: (s.fitness_mean, s.solve_rate))
+    else:
+        best = max(scores, key=lambda s: (s.solve_rate, s.fitness_mean))
     result = {
         "node": node.name,
         "task": node.task,
         "samples_per_config": per_config,
-        "configs": task.n_configs,
+        "configs": len(task.posteval_configs),
+        "posteval_configs": task.posteval_configs,
+        "select_by": task.select_by,
         "runs": [asdict(s) for s in scores],
         "best_run": best.run,
         "best_solve_rate": best.solve_rate,
         "mean_solve_rate": float(np.mean([s.solve_rate for s in scores])),
+        "best_fitness": best.fitness_mean,
+        "mean_fitness": float(np.mean([s.fitness_mean for s in scores])),
     }
     atomic_write(out / "posteval.json", (json.dumps(result, indent=2) + "\n").encode())
     return result

@@ -18,7 +18,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from hevo.program import KIND_PREPROGRAMMED, PP_LINEAR, PP_SCRIPT, Node
+from hevo.program import KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE, PP_SCRIPT, Node
 from hevo.sim.world import AXLE, DT, MAX_SPEED, SENSORS
 
 WALL_SENSORS = ["ir_front_right", "ir_right", "ir_left", "ir_front_left"]
@@ -92,12 +92,25 @@ class Turn(_Strict):
         return Node(name, KIND_PREPROGRAMMED, [], params=params, pp=PP_SCRIPT, locking=True)
 
 
-Behaviour = FollowWall | MoveForward | Turn
-BEHAVIOURS = ("follow-wall", "move-forward", "turn-left", "turn-right")
+class PushButton(_Strict):
+    """An *offline* behaviour (paper §7): on the robot a hardware hook (camera search, align, push); in
+    simulation the robot stands still, the doors open if it is within `reach` of a button, and the sample's
+    clock advances by `duration` cycles (the behaviour's mean time on the real robot)."""
+
+    behaviour: Literal["push-button"] = "push-button"
+    duration: int = Field(100, ge=1)  # cycles: 10 s
+    reach: float = Field(0.2, gt=0.0)  # m
+
+    def node(self, name: str) -> Node:
+        return Node(name, KIND_PREPROGRAMMED, [], params=np.array([self.duration, self.reach], float), pp=PP_OFFLINE)
+
+
+Behaviour = FollowWall | MoveForward | Turn | PushButton
+BEHAVIOURS = ("follow-wall", "move-forward", "turn-left", "turn-right", "push-button")
 
 
 def behaviour_from(options: dict) -> Behaviour:
     """Validate a preprogrammed node's options (`behaviour:` picks the kind); raises pydantic's ValidationError."""
     kind = options.get("behaviour")
-    cls = {"follow-wall": FollowWall, "move-forward": MoveForward}.get(kind, Turn)
+    cls = {"follow-wall": FollowWall, "move-forward": MoveForward, "push-button": PushButton}.get(kind, Turn)
     return cls.model_validate(options)

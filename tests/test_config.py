@@ -35,7 +35,7 @@ def run_cli(*args):
         (GOOD.replace("hidden: 4", "hidden: 4\ncolour: red"), r":5: colour: unknown key"),
         (GOOD.replace("hidden: 4", "hidden: four"), r":4: hidden: Input should be a valid integer"),
         (GOOD.replace("ir_left", "ir_back"), r":3: inputs: unknown sensor 'ir_back'; expected some of: ir_front_right"),
-        (GOOD.replace("task: follow-wall", "task: fly"), r":2: task: unknown task 'fly'; expected one of: exit-room"),
+        (GOOD.replace("task: follow-wall", "task: fly"), r":2: task: unknown task 'fly'; expected one of: .*exit-room"),
         (GOOD.replace("  samples: 2", "  sampels: 2"), r":10: evolution.sampels: unknown key"),
         (GOOD.replace("name: fw\n", ""), r"name: required key is missing"),
         (GOOD + "task_options: {mazes: [nowhere]}\n", r":11: task_options.mazes: no maze named 'nowhere'"),

@@ -355,6 +355,7 @@ def run_kernel(
         alive = np.zeros(max(dust_max, 1), dtype=np.bool_)
         has_dust = not np.isnan(dust_events[s, 0, 0])
         two_rooms = not np.isnan(areas[s, 0, 0])
+        has_buttons = not np.isnan(buttons[s, 0, 0])
         next_event = 0
         door_timer = 0
         last_room = -1
@@ -448,7 +449,7 @@ def run_kernel(
                     elif near_seen:
                         near_lost = True
             sv[6] = near
-            if has_dust or two_rooms:
+            if has_dust or has_buttons:
                 _room_sensors(x, y, th, spots, alive, buttons, s, p, sv)
             if t < traj.shape[1] and e < n_rec:
                 for k in range(N_SENSORS):
@@ -592,11 +593,12 @@ class Recording:
     leaves: np.ndarray
 
 
-def ctrnn_program(inputs: list[int] | np.ndarray, hidden: int) -> Program:
-    """A single evolved CTRNN driving the wheels: the program of a behaviour primitive under evolution."""
+def ctrnn_program(inputs: list[int] | np.ndarray, hidden: int, outputs: int = 2) -> Program:
+    """A single evolved CTRNN driving the wheels (and the clean actuator when `outputs` is 3): the program of
+    a behaviour primitive under evolution."""
     from hevo.program import KIND_PRIMITIVE, Node, compile_program
 
-    return compile_program(Node("primitive", KIND_PRIMITIVE, [int(i) for i in inputs], hidden))
+    return compile_program(Node("primitive", KIND_PRIMITIVE, [int(i) for i in inputs], hidden, n_out=outputs))
 
 
 def simulate(

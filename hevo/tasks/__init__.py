@@ -15,10 +15,11 @@ from pydantic import BaseModel, ConfigDict, Field
 from hevo.sim.kernel import Outcomes, SimParams
 from hevo.sim.tables import default_ir_table
 from hevo.sim.world import REACHED_GOAL, SampleBatch, SampleBuilder
-from hevo.tasks.fitness import f_exit_room, f_maze, f_monolithic
+from hevo.tasks.fitness import f_exit_room, f_maze, f_monolithic, f_two_rooms
 from hevo.tasks.maze import add_maze_sample, load_maze, maze_configs
 from hevo.tasks.rescue import PHASES, add_rescue_sample
 from hevo.tasks.room import add_room_sample
+from hevo.tasks.rooms import PATTERNS, add_rooms_sample
 
 
 class Options(BaseModel):
@@ -33,6 +34,7 @@ class Task:
     default_steps: ClassVar[int]
     end_on_collision: ClassVar[bool] = True
     phases: ClassVar[tuple[str, ...]] = ()  # named phases of a sequential task (derived fitness)
+    select_by: ClassVar[str] = "solve_rate"  # how post-evaluation picks a node's best run (or "fitness")
 
     def __init__(self, options: Options | None = None):
         self.opts = options if options is not None else self.Opts()
@@ -40,6 +42,15 @@ class Task:
     @property
     def n_configs(self) -> int:
         return 1
+
+    @property
+    def train_configs(self) -> list[int]:
+        """Configurations that evolution cycles through (sample k uses train_configs[k mod n])."""
+        return list(range(self.n_configs))
+
+    @property
+    def posteval_configs(self) -> list[int]:
+        return list(range(self.n_configs))
 
     def sim_params(self) -> SimParams:
         return SimParams(end_on_collision=getattr(self.opts, "end_on_collision", self.end_on_collision))
@@ -230,6 +241,103 @@ class ReturnToRoom(_RescueArena):
 Rescue.mode = "rescue"
 ReturnToRoom.mode = "return"
 
+
+class RoomsOpts(Options):
+    side: Range = [0.8, 1.2]
+    end_on_collision: bool = False
+
+
+class _TwoRooms(Task):
+    """Paper §7: the sub-tasks of the cleaning controller share the two-rooms arena (hevo.tasks.rooms)."""
+
+    Opts = RoomsOpts
+    objective: ClassVar[str]
+    single_room: ClassVar[bool] = False
+    default_steps = 1000
+    end_on_collision = False
+
+    def _add(self, b, rng, cfg, n_rows):
+        add_rooms_sample(
+            b, rng, cfg=cfg, n_ir_rows=n_rows, objective=self.objective, steps=self._steps, side=tuple(self.opts.side),
+            single_room=self.single_room,
+        )  # fmt: skip
+
+    _steps = 3000  # dust events are drawn for this many cycles (a node's `steps` may be fewer)
+
+    def fitness(self, out, batch, max_steps):
+        return f_two_rooms(out, batch.goal_dist[out.sample], max_steps)
+
+
+class MoveToButton(_TwoRooms):
+    """Get within 5 cm of the start room's button: f_two_rooms with a gradient to the button."""
+
+    name = "move-to-button"
+    objective = "button"
+
+
+class OpenDoor(_TwoRooms):
+    """Open the doors (push the button within 20 cm of it): f_two_rooms with a gradient to the button."""
+
+    name = "open-door"
+    objective = "doors"
+
+
+class ChangeRoom(_TwoRooms):
+    """Push the button, cross the corridor, reach the other room: f_two_rooms towards the corridor's far end."""
+
+    name = "change-room"
+    objective = "other-room"
+
+
+class _Cleaning(_TwoRooms):
+    select_by = "fitness"
+
+    def fitness(self, out, batch, max_steps):
+        return out.cleaned.astype(np.float64)
+
+    def solved(self, out):
+        """Cleaning has no end state; a sample counts as solved when at least one spot was cleaned."""
+        return out.cleaned > 0
+
+
+class CleanRoom(_Cleaning):
+    """The "Clean" primitive's task: one closed room, the robot near its centre; one point per spot cleaned,
+    until time runs out or the robot collides."""
+
+    name = "clean"
+    objective = "clean"
+    single_room = True
+    end_on_collision = True
+
+    class Opts(RoomsOpts):
+        end_on_collision: bool = True
+
+
+class TwoRooms(_Cleaning):
+    """The whole cleaning task (3000 cycles): spots cleaned; evolution draws the dust rate p at random, the
+    post-evaluation uses the paper's fixed rates 1:0, 3:1, 1:1, 1:3 and 0:1 (configurations 1-5)."""
+
+    name = "two-rooms"
+    objective = "clean"
+    default_steps = 3000
+
+    @property
+    def n_configs(self) -> int:
+        return 1 + len(PATTERNS)
+
+    @property
+    def train_configs(self) -> list[int]:
+        return [0]
+
+    @property
+    def posteval_configs(self) -> list[int]:
+        return list(range(1, 1 + len(PATTERNS)))
+
+
 TASKS: dict[str, type[Task]] = {
-    t.name: t for t in (SolveMaze, TurnLeft, TurnRight, FollowWall, ExitRoom, Rescue, ReturnToRoom)
-}
+    t.name: t
+    for t in (
+        SolveMaze, TurnLeft, TurnRight, FollowWall, ExitRoom, Rescue, ReturnToRoom, MoveToButton, OpenDoor,
+        ChangeRoom, CleanRoom, TwoRooms,
+    )
+}  # fmt: skip

@@ -63,3 +63,11 @@ def f_monolithic(
         grad = np.clip((d_i - np.nan_to_num(out.phase_min_dist[:, i], nan=np.inf)) / d_i, 0.0, 1.0)
         f += np.where(reached, bonus[i] + 1.0, np.where(current, grad, 0.0))
     return f
+
+
+def f_two_rooms(out: Outcomes, goal_dist: np.ndarray, max_steps: int) -> np.ndarray:
+    """Paper §7.1: 1 + 10 (C - c) / C when the objective was achieved, else (D - d) / D with D the distance from
+    the start to the target and d the closest the robot came."""
+    big_c = float(max_steps)
+    done = 1.0 + 10.0 * (big_c - out.steps) / big_c
+    return np.where(out.status == REACHED_GOAL, done, (goal_dist - out.min_dist) / goal_dist)

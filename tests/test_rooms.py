@@ -1,0 +1,166 @@
+"""Two rooms (paper §7) on scripted scenarios: the offline push-button opens the doors and advances the clock,
+the clean actuator, dust spots (period, at most five, sensors), button sensors, crossings, f_two_rooms, and the
+arena's layout."""
+
+import numpy as np
+import pytest
+
+from hevo.ctrnn import Layout
+from hevo.evaluate import keyed
+from hevo.preprogrammed import MoveForward, PushButton
+from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
+from hevo.sim.kernel import Outcomes, SimParams, simulate
+from hevo.sim.world import MAX_PHASES, REACHED_GOAL, REGION_NEUTRAL, SENSORS, TIME_EXPIRED, SampleBuilder
+from hevo.tasks import TASKS
+from hevo.tasks.fitness import f_two_rooms
+from hevo.tasks.rooms import PATTERNS
+
+QUIET = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False)
+TAU_RATE_1 = -7.5912
+
+
+def arena(rects=(), doors=(), buttons=None, dust=None, areas=None, start=(0.0, 0.0, 0.0), goal_on_doors=False):
+    b = SampleBuilder()
+    rects = np.asarray(rects, dtype=float).reshape(-1, 4)
+    b.add(
+        rects=rects, rect_door=np.asarray(doors, bool) if len(doors) else None, start=start, goal=(9.0, 9.0),
+        goal_dist=1.0, region_geom=(-100.0, -100.0, 200.0, 200.0), region_labels=np.array([[REGION_NEUTRAL]], np.int8),
+        region_outside=REGION_NEUTRAL, buttons=buttons, dust_events=dust, areas=areas, goal_on_doors=goal_on_doors,
+        ir_rows=np.zeros(4, int), ir_offsets=np.zeros(4), seed=1, cfg=0,
+    )  # fmt: skip
+    return b.build()
+
+
+def push_when_blocked(duration=100):
+    """Drive forward; push the button when the front-left IR reads above 0.5 (at the previous step)."""
+    lay = Layout(1, 1, 2)
+    g = np.zeros(lay.genome_length)
+    g[0], g[2], g[3] = 10.0, -5.0, TAU_RATE_1
+    g[4:6] = [-4.0, 4.0]
+    g[6:8] = [2.0, -2.0]
+    kids = [MoveForward(speed=0.9).node("go"), PushButton(duration=duration).node("push")]
+    return compile_program(Node("arb", KIND_ARBITRATOR, [SENSORS.index("ir_front_left")], 1, kids, params=g))
+
+
+WALLS = [(-1.0, 0.15, 2.0, 0.2), (-1.0, -0.2, 2.0, -0.15)]
+DOOR = (0.5, -0.15, 0.55, 0.15)
+
+
+def test_push_button_near_a_button_opens_the_doors_and_advances_the_clock():
+    batch = arena(WALLS + [DOOR], doors=[False, False, True], buttons=np.array([(0.5, -0.12)]))
+    prog = push_when_blocked()
+    out, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=700, params=QUIET, record=1)
+    # two presses: after the first, the choice still follows the outputs of the step before the doors opened
+    assert out.doors_opened[0] == 2
+    x = rec.poses[0, :, 0]
+    pushed = int(np.argmax(rec.leaves[0] == 2))
+    # the robot stands still for the push's 100 cycles (the clock jumps), then drives through the open door
+    assert np.all(x[pushed : pushed + 100] == x[pushed])
+    assert rec.leaves[0, pushed : pushed + 100].tolist() == [2] * 100
+    assert x[pushed + 201] > x[pushed]
+    assert np.nanmax(x) > 0.6 and out.collisions[0] == 0
+
+
+def test_push_button_far_from_any_button_only_costs_time_and_the_closed_door_blocks():
+    batch = arena(WALLS + [DOOR], doors=[False, False, True], buttons=np.array([(-0.8, 0.0)]))
+    out, rec = simulate(np.zeros((1, 0)), batch, program=push_when_blocked(50), steps=700, params=QUIET, record=1)
+    assert out.doors_opened[0] == 0
+    assert np.nanmax(rec.poses[0, :, 0]) < 0.5 - 0.0375 + 1e-9
+    assert out.steps[0] == 700  # the clock still ends on time
+
+
+def test_doors_close_after_forty_seconds():
+    batch = arena(WALLS + [DOOR], doors=[False, False, True], buttons=np.array([(0.5, -0.12)]))
+    stop = compile_program(
+        Node("arb", KIND_ARBITRATOR, [0], 1, [PushButton(duration=1).node("push"), MoveForward(speed=0.5).node("wait")],
+             params=np.r_[np.zeros(Layout(1, 1, 2).genome_length - 2), -3.0, 3.0])
+    )  # fmt: skip
+    # the robot sits 0.1 m before the door: the IR sees it only while it is closed
+    params = SimParams(wheel_noise=0.0, ir_noise=False, door_open=40)
+    out, rec = simulate(np.zeros((1, 0)), arena(WALLS + [DOOR], [False, False, True], np.array([(0.5, -0.12)]),
+                                                start=(0.38, 0.0, 0.0)), program=stop, steps=60, params=params,
+                        record=1)  # fmt: skip
+    front = rec.sensors[0, :, SENSORS.index("ir_front_left")]
+    assert out.doors_opened[0] == 1
+    assert front[0] > 0 and front[2:40].max() == 0.0 and front[45:].min() > 0
+    del batch
+
+
+def test_clean_actuator_cleans_a_spot_in_reach_or_stops_the_robot():
+    lay = Layout(1, 1, 3)
+    g = np.zeros(lay.genome_length)
+    g[-3:] = [2.0, 2.0, 2.0]  # forward, clean on
+    prog = compile_program(Node("c", KIND_PRIMITIVE, [0], 1, params=g, n_out=3))
+    near = arena(dust=np.array([(0.08, 0.0), (np.nan, np.nan)]))
+    out, rec = simulate(np.zeros((1, 0)), near, program=prog, steps=50, params=QUIET, record=1)
+    assert out.cleaned[0] == 1
+    far = arena(dust=np.array([(0.5, 0.0)]))
+    out, rec = simulate(np.zeros((1, 0)), far, program=prog, steps=50, params=QUIET, record=1)
+    assert out.cleaned[0] == 0 and np.all(rec.poses[0, :, 0] == 0.0)  # always stopped: nothing in reach
+
+
+def test_dust_spots_appear_every_period_at_most_five_in_their_sensor_cones():
+    angles = np.radians(45.0 * np.arange(7))
+    events = np.stack([0.2 * np.cos(angles), 0.2 * np.sin(angles)], axis=1)
+    prog = compile_program(MoveForward(speed=0.5).node("still"))
+    out, rec = simulate(np.zeros((1, 0)), arena(dust=events), program=prog, steps=800, params=QUIET, record=1)
+    dust = rec.sensors[0, :, SENSORS.index("dust_0") : SENSORS.index("dust_0") + 8]
+    want = 1.0 - (0.2 - 0.0375) / 0.3
+    assert dust[0].tolist() == pytest.approx([want] + [0.0] * 7)
+    assert dust[150].tolist() == pytest.approx([want, want] + [0.0] * 6)
+    assert dust[799].tolist() == pytest.approx([want] * 5 + [0.0] * 3)  # the 6th and 7th never appear
+
+
+def test_button_sensors_see_the_nearest_button_in_their_cones():
+    prog = compile_program(MoveForward(speed=0.5).node("still"))
+    b = np.array([(0.5, 0.0), (-0.2, 0.0)])  # the nearer one is behind the robot: neither sensor sees it
+    out, rec = simulate(np.zeros((1, 0)), arena(buttons=b), program=prog, steps=1, params=QUIET, record=1)
+    bl, br = SENSORS.index("button_left"), SENSORS.index("button_right")
+    assert rec.sensors[0, 0, [bl, br]].tolist() == [0.0, 0.0]
+    b = np.array([(0.5, 0.0), (0.2, 0.35)])  # 0.403 m at +60 deg: inside the left cone (30 +- 45) only
+    out, rec = simulate(np.zeros((1, 0)), arena(buttons=b), program=prog, steps=1, params=QUIET, record=1)
+    assert rec.sensors[0, 0, [bl, br]].tolist() == pytest.approx([1 - np.hypot(0.2, 0.35), 0.0])
+
+
+def test_crossings_count_moves_between_the_two_rooms():
+    areas = np.array([(-1.0, -1.0, -0.1, 1.0), (0.1, -1.0, 1.0, 1.0)])
+    prog = compile_program(MoveForward(speed=1.0).node("go"))
+    out, _ = simulate(np.zeros((1, 0)), arena(areas=areas, start=(-0.5, 0.0, 0.0)), program=prog, steps=120,
+                      params=QUIET)  # fmt: skip
+    assert out.crossings[0] == 1
+
+
+def test_f_two_rooms_cases():
+    n = 2
+    out = Outcomes(
+        steps=np.array([250, 1000]), status=np.array([REACHED_GOAL, TIME_EXPIRED]), final_dist=np.zeros(n),
+        min_dist=np.array([0.0, 0.3]), collisions=np.zeros(n, int), sample=np.arange(n), genome=np.zeros(n, int),
+        phase=np.zeros(n, int), phase_steps=np.zeros((n, MAX_PHASES), int),
+        phase_min_dist=np.zeros((n, MAX_PHASES)), phase_valid=np.zeros((n, MAX_PHASES), int),
+        phase_invalid=np.zeros((n, MAX_PHASES), int), cleaned=np.zeros(n, int), crossings=np.zeros(n, int),
+        doors_opened=np.zeros(n, int),
+    )  # fmt: skip
+    assert f_two_rooms(out, np.array([1.0, 1.2]), 1000) == pytest.approx([1 + 10 * 0.75, 0.75])
+
+
+def test_two_rooms_arena_layout_and_dust_patterns():
+    task = TASKS["two-rooms"]()
+    assert task.train_configs == [0] and task.posteval_configs == [1, 2, 3, 4, 5]
+    batch = task.samples([keyed(2, 0, k) for k in range(5)], [1, 2, 3, 4, 5])
+    for k, (na, nb) in enumerate(PATTERNS):
+        a, b = batch.areas[k]
+        start_room = 0 if a[0] <= batch.start[k, 0] <= a[2] else 1
+        rooms = batch.areas[k]
+        ev = batch.dust_events[k]
+        in_start = [(rooms[start_room][0] <= x <= rooms[start_room][2]) for x, _ in ev]
+        want = [(i % (na + nb)) < na for i in range(len(ev))]
+        assert in_start == want
+        assert 0.8 <= a[2] - a[0] <= 1.2 and 0.8 <= b[2] - b[0] <= 1.2
+        r = batch.rects[batch.rect_start[k] : batch.rect_start[k + 1]]
+        doors = batch.rect_door[batch.rect_start[k] : batch.rect_start[k + 1]]
+        assert doors.sum() == 2 and np.all(np.abs(r[doors][:, [1, 3]]) <= 0.09 + 1e-9)
+        # each button sits on the wall beside its door, 10 cm from the door's edge
+        assert np.allclose(np.abs(batch.buttons[k, :, 1]), 0.19)
+    clean = TASKS["clean"]()
+    cb = clean.samples([keyed(2, 1, 0)], [0])
+    assert not cb.rect_door.any() and np.isnan(cb.buttons).all()
