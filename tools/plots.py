@@ -22,8 +22,11 @@ def arena(batch: SampleBatch, poses: np.ndarray, samples: list[int], path: Path,
     for ax, e in zip(axes[0], samples, strict=True):
         s = e
         r0, r1 = batch.rect_start[s], batch.rect_start[s + 1]
-        for x0, y0, x1, y1 in batch.rects[r0:r1]:
-            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="0.35", lw=0))
+        for (x0, y0, x1, y1), door in zip(batch.rects[r0:r1], batch.rect_door[r0:r1], strict=True):
+            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="tab:orange" if door else "0.35", lw=0))
+        bt = batch.buttons[s][~np.isnan(batch.buttons[s, :, 0])]
+        if len(bt):
+            ax.plot(*bt.T, "X", color="tab:red", ms=6)
         l0, l1 = batch.light_start[s], batch.light_start[s + 1]
         if l1 > l0:
             ax.plot(*batch.lights[l0:l1].T, "o", color="gold", ms=5)

@@ -1,0 +1,29 @@
+"""The reproduction tool runs end to end at its smoke scale and writes a report with its pictures."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_reproduce_smoke_scale_writes_report_and_images(tmp_path):
+    report = tmp_path / "reproduction.md"
+    images = tmp_path / "img"
+    subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "reproduce.py"), "--scale", "smoke", "--report", str(report),
+         "--images", str(images), "--work", str(tmp_path / "work")],
+        check=True, capture_output=True, text=True, timeout=900,
+    )  # fmt: skip
+    text = report.read_text()
+    for name in ("tmaze-hybrid", "rescue", "monolithic", "cleaning"):
+        assert f"## {name}" in text
+        for pic in ("fitness", "solve-rates", "trajectories"):
+            assert (images / f"{name}-{pic}.png").stat().st_size > 1000
+    assert (images / "cleaning-cleaning.png").exists()
+    assert "Monolithic against hierarchical" in text
+    summary = json.loads(report.with_suffix(".json").read_text())
+    assert 0.0 <= summary["rescue"]["completed"] <= 1.0
+    assert set(summary["cleaning"]["fitness_by_config"]) == {"1:0", "3:1", "1:1", "1:3", "0:1"}
+    assert (tmp_path / "work" / "reproduce-smoke" / "rescue" / "trained" / "rescue.json").exists()

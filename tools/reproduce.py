@@ -1,0 +1,251 @@
+"""Reproduce the paper's experiments and write docs/reproduction.md beside the paper's figures.
+
+    python tools/reproduce.py                     # the example trees as shipped (cached results are reused)
+    python tools/reproduce.py --scale paper       # 10 runs x 100 genomes x 50 samples, post-evaluation 100
+    python tools/reproduce.py --scale smoke --report /tmp/r.md --images /tmp/img   # seconds; checks the tool
+
+`shipped` evolves whatever in examples/*/tree.yaml is missing or stale, into the examples' own `trained/`
+directories (so the committed results are what the report shows); other scales write their results under
+runs/reproduce-SCALE/ and leave the examples untouched.  For each experiment the report gives every node's
+post-evaluation (best and mean over runs, runs above 80 % and 89 %), the paper's figures where its text gives
+them, the rescue's break-down by sub-task, the cleaning fitness per dust configuration and crossings, and the
+evolution wall time on this machine; plus fitness trajectories (like Fig. 5), box plots (like Fig. 9) and a
+few post-evaluation trajectories in their arena.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from hevo.config import NodeConfig  # noqa: E402
+from hevo.evaluate import Subject, evaluate, posteval_samples  # noqa: E402
+from hevo.evolve import load_run  # noqa: E402
+from hevo.pipeline import Resolver, evolve_tree, read_result, with_overrides  # noqa: E402
+from hevo.sim.world import REACHED_GOAL  # noqa: E402
+from hevo.tree import Tree, load_tree  # noqa: E402
+from tools import plots  # noqa: E402
+
+EXPERIMENTS = ("tmaze-hybrid", "rescue", "monolithic", "cleaning")  # cleaning reuses a rescue node: after it
+SCALES = {
+    "shipped": {},
+    "paper": {"runs": 10, "population": 100, "samples": 50, "posteval": 100},
+    "smoke": {"runs": 2, "generations": 2, "population": 6, "elites": 2, "samples": 2, "posteval": 2},
+}
+# What the paper's text reports (the per-node numbers of Figs. 4, 6 and 8 are in the figures, not the text).
+PAPER = {
+    "tmaze-hybrid": {
+        "solve-maze": "mean 50 % (± 31 %), best 93 %, 3 of 10 runs ≥ 80 %",
+    },
+    "rescue": {
+        "exit-room": "2 of 10 runs > 90 %",
+        "turn-left": "mean 55 %",
+        "turn-right": "mean 65 %",
+        "rescue": "best 94 %, 7 of 10 runs > 89 %; real robot 22 / 24",
+    },
+    "monolithic": {"monolithic": "left the room 92 %, correct maze exit 51 %, whole task 17 % (mean of runs)"},
+    "cleaning": {"main": "fitness 28 ± 8 (mean of runs), best 29 ± 6; 2.86 crossings per sample"},
+}
+PATTERN_NAMES = ("1:0", "3:1", "1:1", "1:3", "0:1")
+
+
+def scaled(tree: Tree, scale: str, work: Path) -> Tree:
+    over = dict(SCALES[scale])
+    pe = over.pop("posteval", None)
+    if not over and pe is None:
+        return tree
+    tree = with_overrides(tree, **over)
+    if pe is not None:
+        for name, spec in tree.nodes.items():
+            if isinstance(spec, NodeConfig):
+                posteval = spec.posteval.model_copy(update={"samples": pe})
+                tree.nodes[name] = spec.model_copy(update={"posteval": posteval})
+    out = work / f"reproduce-{scale}" / tree.name
+    return dataclasses.replace(tree, results_dir=out / "trained", work_dir=out / "work")
+
+
+def run_seconds(res: Resolver, name: str, result: dict) -> float | None:
+    if "evolution_seconds" in result:
+        return float(result["evolution_seconds"])
+    out = res.work_dir(name)
+    states = [load_run(out, r) for r in range(len(result["posteval"]["runs"]))]
+    if any(s is None for s in states):
+        return None
+    return float(sum(s.history["seconds"].sum() for s in states))
+
+
+def node_rows(tree: Tree, res: Resolver) -> list[dict]:
+    rows = []
+    for name in tree.order():
+        spec = tree.nodes[name]
+        if not isinstance(spec, NodeConfig):
+            st = res.status(name)
+            rows.append({"node": name, "kind": st.kind, "detail": st.detail})
+            continue
+        r = read_result(tree, name)
+        runs = r["posteval"]["runs"]
+        rates = np.array([x["solve_rate"] for x in runs])
+        fits = np.array([x["fitness_mean"] for x in runs])
+        ev = spec.evolution
+        rows.append({
+            "node": name, "kind": spec.kind, "task": spec.task, "scale": f"{ev.runs} × {ev.generations} gen × "
+            f"{ev.population} × {ev.samples}", "best": r["best_solve_rate"], "mean": float(rates.mean()),
+            "sd": float(rates.std()), "above80": int((rates >= 0.8).sum()), "above89": int((rates > 0.89).sum()),
+            "runs": len(runs), "best_fitness": r["posteval"].get("best_fitness", float(fits.max())),
+            "mean_fitness": float(fits.mean()), "sd_fitness": float(fits.std()), "seconds": run_seconds(res, name, r),
+            "selected": r["run"], "history": r["history"], "rates": rates, "fits": fits,
+            "select_by": r["posteval"].get("select_by", "solve_rate"),
+        })  # fmt: skip
+    return rows
+
+
+def root_outcomes(tree: Tree, res: Resolver, record: int):
+    """The selected controller of the root on the root's post-evaluation samples."""
+    spec = tree.nodes[tree.root]
+    subject = Subject(spec, spec.make_task(), res.program())
+    batch = posteval_samples(subject, spec.posteval.samples)
+    ev = evaluate(subject, np.zeros((1, 0)), batch, record=record)
+    return subject, batch, ev
+
+
+def pct(v: float | None) -> str:
+    return "—" if v is None else f"{100 * v:.1f} %"
+
+
+def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dict:
+    res = Resolver(tree)
+    rows = node_rows(tree, res)
+    md.append(f"\n## {name}\n")
+    md.append(f"Tree: `examples/{name}/tree.yaml` (root `{tree.root}`).\n")
+    md.append("| node | kind | task | runs × generations × genomes × samples | best solved | mean ± sd solved | "
+              "runs ≥ 80 % | runs > 89 % | fitness best / mean | evolution wall time | paper |")  # fmt: skip
+    md.append("|---|---|---|---|---|---|---|---|---|---|---|")
+    total = 0.0
+    for r in rows:
+        paper = PAPER.get(name, {}).get(r["node"], "")
+        if "best" not in r:
+            md.append(f"| {r['node']} | {r['kind']} | {r['detail']} | | | | | | | | {paper} |")
+            continue
+        total += r["seconds"] or 0.0
+        secs = "—" if r["seconds"] is None else f"{r['seconds'] / 60:.1f} min"
+        md.append(
+            f"| {r['node']} | {r['kind']} | {r['task']} | {r['scale']} | {pct(r['best'])} | "
+            f"{pct(r['mean'])} ± {100 * r['sd']:.1f} | {r['above80']} / {r['runs']} | {r['above89']} / {r['runs']} | "
+            f"{r['best_fitness']:.2f} / {r['mean_fitness']:.2f} | {secs} | {paper} |"
+        )
+    md.append(f"\nEvolution wall time of the whole tree on this machine: {total / 60:.1f} min.\n")
+    evolved = {r["node"]: r["history"] for r in rows if "history" in r}
+    plots.fitness_trajectories(evolved, images / f"{name}-fitness.png")
+    plots.boxplot({r["node"]: r["rates"] * 100 for r in rows if "rates" in r}, images / f"{name}-solve-rates.png",
+                  "solve rate of each run (%)", f"{name}: post-evaluation, every run")  # fmt: skip
+    spec = tree.nodes[tree.root]
+    n_cfg = len(spec.make_task().posteval_configs)
+    subject, batch, ev = root_outcomes(tree, res, record=(min(4, n_cfg) - 1) * spec.posteval.samples + 1)
+    out = ev.outcomes
+    extra: dict = {}
+    if subject.task.phases:  # the rescue: how far each sample got
+        left = float((out.phase >= 1).mean())
+        found = float((out.phase >= 2).mean())
+        done = float((out.status == REACHED_GOAL).mean())
+        md.append(f"Selected controller on {batch.size} post-evaluation samples: left the room {pct(left)}, "
+                  f"found the teammate {pct(found)}, brought it back (whole task) {pct(done)}.\n")  # fmt: skip
+        extra = {"left_room": left, "found_teammate": found, "completed": done}
+    if subject.task.select_by == "fitness":  # cleaning: fitness per dust configuration (Fig. 9)
+        fit = ev.fitness[0]
+        groups = {PATTERN_NAMES[c - 1]: fit[batch.cfg == c] for c in subject.task.posteval_configs}
+        cells = ", ".join(f"{k}: {v.mean():.1f} ± {v.std():.1f}" for k, v in groups.items())
+        md.append(f"Selected controller, spots cleaned per sample by dust rate (start room : other room): {cells}; "
+                  f"crossings per sample {out.crossings.mean():.2f}.\n")  # fmt: skip
+        plots.boxplot(groups, images / f"{name}-cleaning.png", "spots cleaned", "cleaning: per dust rate (Fig. 9)")
+        md.append(f"![spots cleaned per configuration]({images.name}/{name}-cleaning.png)\n")
+        extra = {"fitness_by_config": {k: float(v.mean()) for k, v in groups.items()},
+                 "crossings": float(out.crossings.mean())}  # fmt: skip
+    # a few trajectories: one sample of each configuration
+    pick = []
+    for c in subject.task.posteval_configs[:4]:
+        idx = np.flatnonzero(batch.cfg == c)
+        if idx.size:
+            pick.append(int(idx[0]))
+    plots.arena(batch, ev.recording.poses, pick, images / f"{name}-trajectories.png",
+                f"{name}: selected controller, post-evaluation samples")  # fmt: skip
+    md.append(f"![fitness trajectories]({images.name}/{name}-fitness.png)\n")
+    md.append(f"![post-evaluation of every run]({images.name}/{name}-solve-rates.png)\n")
+    md.append(f"![trajectories]({images.name}/{name}-trajectories.png)\n")
+    return {"rows": [{k: v for k, v in r.items() if k not in ("history", "rates", "fits")} for r in rows], **extra}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scale", choices=sorted(SCALES), default="shipped")
+    ap.add_argument("--experiments", default=",".join(EXPERIMENTS))
+    ap.add_argument("--report", type=Path, default=ROOT / "docs" / "reproduction.md")
+    ap.add_argument("--images", type=Path, default=ROOT / "docs" / "img")
+    ap.add_argument("--work", type=Path, default=ROOT / "runs", help="results of scales other than shipped")
+    ap.add_argument("--no-evolve", action="store_true", help="report on the results there are; evolve nothing")
+    args = ap.parse_args()
+    args.images.mkdir(parents=True, exist_ok=True)
+    names = [n for n in args.experiments.split(",") if n]
+    trees = {n: scaled(load_tree(ROOT / "examples" / n / "tree.yaml"), args.scale, args.work) for n in names}
+    if args.scale != "shipped" and "cleaning" in trees and "rescue" in trees:
+        # the reused Turn Right comes from the rescue tree evolved at the same scale
+        other, target = trees["cleaning"].references["enter-corridor"]
+        trees["cleaning"].references["enter-corridor"] = (trees["rescue"], target)
+    measured = {}
+    for n, tree in trees.items():
+        if not args.no_evolve:
+            t0 = time.perf_counter()
+            evolved = evolve_tree(tree, announce=lambda node, msg, n=n: print(f"{n}/{node}: {msg}", flush=True))
+            measured[n] = (evolved, time.perf_counter() - t0)
+    md = [
+        "# Reproduction of the paper's experiments",
+        "",
+        "Generated by `python tools/reproduce.py"
+        + ("" if args.scale == "shipped" else f" --scale {args.scale}")
+        + "` — do not edit by hand.",
+        "",
+        f"Scale: **{args.scale}** ("
+        + ("each tree's own settings, shown per node below" if args.scale == "shipped" else str(SCALES[args.scale]))
+        + "). The paper's scale is 10 runs × 100 genomes × 50 samples per node and 100 post-evaluation samples "
+        "per environment configuration (paper §4).",
+        "",
+        f"Machine: {platform.machine()}, {platform.system()}, {__import__('os').cpu_count()} cores, "
+        f"Python {platform.python_version()}. Solve rates are over the post-evaluation samples of each node's "
+        "own task (every configuration: light combinations, arms, dust rates); a node's selected run is the "
+        "best by solve rate (cleaning: by fitness).",
+    ]
+    summary = {}
+    for n, tree in trees.items():
+        summary[n] = report_experiment(n, tree, args.images, md)
+        if n in measured:
+            evolved, secs = measured[n]
+            md.append(f"This invocation evolved {len(evolved)} node(s) of {n} in {secs / 60:.1f} min"
+                      + (f" ({', '.join(evolved)})." if evolved else " (all cached)."))  # fmt: skip
+    if "monolithic" in summary and "rescue" in summary:
+        m, r = summary["monolithic"], summary["rescue"]
+        md.append("\n## Monolithic against hierarchical (rescue)\n")
+        md.append("| controller | left the room | found the teammate | whole task | paper, whole task |")
+        md.append("|---|---|---|---|---|")
+        md.append(f"| monolithic 7-10-2 CTRNN | {pct(m.get('left_room'))} | {pct(m.get('found_teammate'))} | "
+                  f"{pct(m.get('completed'))} | 17 % (mean of runs) |")  # fmt: skip
+        md.append(f"| hierarchical (Fig. 4) | {pct(r.get('left_room'))} | {pct(r.get('found_teammate'))} | "
+                  f"{pct(r.get('completed'))} | 94 % (best run) |")  # fmt: skip
+        md.append("\nBoth at the same scale and the same number of genome evaluations (the monolithic network "
+                  "gets as many generations as all seven rescue nodes together).")  # fmt: skip
+    args.report.parent.mkdir(parents=True, exist_ok=True)
+    args.report.write_text("\n".join(md) + "\n")
+    (args.report.with_suffix(".json")).write_text(json.dumps(summary, indent=1, default=float) + "\n")
+    print(f"wrote {args.report} and {args.images}/")
+
+
+if __name__ == "__main__":
+    main()
