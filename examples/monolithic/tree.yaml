@@ -2,8 +2,9 @@
 # functional incremental fitness f_monolithic (bonus 1, 3, 5 for leaving the room, finding the teammate and
 # bringing it back, plus a distance gradient towards the next point).
 #
-# Budget: the same scale as examples/rescue and as many generations as all seven rescue nodes together
-# (360), so both see the same number of genome evaluations.
+# Budget: the same scale as examples/rescue and the same number of simulated control cycles at most as all
+# seven rescue nodes together (sum over nodes of runs x generations x genomes x samples x cycles per sample
+# = 1.59e9): 110 generations of 3000-cycle samples.
 # Regenerate the shipped result (trained/): hevo evolve examples/monolithic/tree.yaml --from monolithic
 tree: monolithic
 root: monolithic
@@ -17,4 +18,4 @@ nodes:
     task: rescue
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right, near_robot]
     hidden: 10
-    evolution: {generations: 360}
+    evolution: {generations: 110}
