@@ -197,3 +197,17 @@ def test_small_hybrid_tmaze_evolution_improves_over_random(tmp_path):
     assert best[-3:].mean() > 2 * mean[0], (best, mean)
     assert r["best_solve_rate"] > 0.05
     assert r["layout"] == [6, 10, 3] and len(r["genome"]) == 213
+
+
+def test_docs_examples_load_and_match_what_evolve_writes(tmp_path):
+    text = (ROOT / "docs" / "tree.md").read_text()
+    block = re.search(r"```yaml\n(.*?)```", text, re.S).group(1)
+    tree = load_tree(write(tmp_path, block, "doc.yaml"))
+    assert tree.order() == ["follow-wall", "turn-left", "turn-right", "solve-maze"]
+    assert tree.nodes["solve-maze"].evolution.runs == 10 and tree.nodes["follow-wall"].evolution.generations == 40
+    doc = json.loads(re.search(r"`RESULTS/NODE.json`:\n\n```json\n(.*?)```", (ROOT / "docs" / "results.md").read_text(),
+                               re.S).group(1))  # fmt: skip
+    p = write(tmp_path, TREE)
+    evolve_tree(load_tree(p), only="left")
+    real = json.loads((tmp_path / "trained" / "left.json").read_text())
+    assert set(doc) == set(real)
