@@ -14,10 +14,11 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-# Evolve the "Turn Left" primitive of the double T-maze for a few generations, then post-evaluate it.
+# Evolve the hybrid T-maze controller (Fig. 6: an arbitrator over three preprogrammed primitives) at a small
+# scale, post-evaluate it and print its solve rate; the shipped, paper-scale result stays untouched.
 demo: $(STAMP)
-	$(BIN)/hevo evolve examples/primitives/turn-left.yaml --runs 2 --generations 20 --out runs/demo-turn-left
-	$(BIN)/hevo posteval runs/demo-turn-left --samples 40
+	$(BIN)/hevo evolve examples/tmaze-hybrid/tree.yaml --runs 2 --generations 15 --population 50 --samples 20 \
+		--results runs/demo/trained --work runs/demo/work
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -28,6 +29,7 @@ test: lint
 
 bench: $(STAMP)
 	$(BIN)/python tools/bench_sim.py
+	$(BIN)/python tools/bench_tree.py
 
 clean:
 	rm -rf $(VENV) runs

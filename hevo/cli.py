@@ -88,8 +88,12 @@ def _reporter(bar: Progress, node: NodeConfig):
 @click.option("--out", type=click.Path(file_okay=False), help="node file: result directory (default runs/NODE)")
 @click.option("--from", "start", metavar="NODE", help="tree file: re-evolve NODE and every node above it")
 @click.option("--only", metavar="NODE", help="tree file: evolve NODE only (its children must be done)")
+@click.option(
+    "--results", type=click.Path(file_okay=False), help="tree file: selected results here (default: the tree's)"
+)
+@click.option("--work", type=click.Path(file_okay=False), help="tree file: run directories here (default: the tree's)")
 @click.option("--threads", type=int, help="compiled-kernel threads (default: all cores)")
-def evolve(config, runs, generations, population, samples, seed, out, start, only, threads) -> None:
+def evolve(config, runs, generations, population, samples, seed, out, start, only, results, work, threads) -> None:
     """Evolve a tree (TREE.yaml: every node bottom-up, cached) or a single node (NODE.yaml).
 
     Re-running resumes where it stopped; in a tree only missing or stale nodes are evolved.
@@ -102,23 +106,29 @@ def evolve(config, runs, generations, population, samples, seed, out, start, onl
         tree_file = is_tree_file(config)
         if tree_file and out:
             raise ConfigError("--out is for a node file; a tree names its directories (`results:`, `work:`)")
-        if not tree_file and (start or only):
-            raise ConfigError(f"{config}: --from and --only need a tree file (with `nodes:`)")
+        if not tree_file and (start or only or results or work):
+            raise ConfigError(f"{config}: --from, --only, --results and --work need a tree file (with `nodes:`)")
     except ConfigError as exc:
         _fail(str(exc))
     if tree_file:
-        _evolve_tree(config, over, start, only)
+        _evolve_tree(config, over, start, only, results, work)
     else:
         _evolve_node(config, over, out)
 
 
-def _evolve_tree(config: str, over: dict, start: str | None, only: str | None) -> None:
-    from hevo.pipeline import evolve_tree, with_overrides
+def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, results, work) -> None:
+    from dataclasses import replace
+
+    from hevo.pipeline import Resolver, evolve_tree, with_overrides
     from hevo.tree import load_tree
 
     t_start = time.perf_counter()
     try:
         tree = with_overrides(load_tree(config), **over)
+        if results:
+            tree = replace(tree, results_dir=Path(results))
+        if work:
+            tree = replace(tree, work_dir=Path(work))
         with Progress(*_progress_columns(), console=console, transient=False) as bar:
 
             def announce(name: str, msg: str) -> None:
@@ -128,12 +138,18 @@ def _evolve_tree(config: str, over: dict, start: str | None, only: str | None) -
                 tree, only=only, start=start, announce=announce,
                 progress_for=lambda name: _reporter(bar, tree.nodes[name]),
             )  # fmt: skip
+        res = Resolver(tree)
+        rows = [res.status(n) for n in tree.order()]
     except ConfigError as exc:
         _fail(str(exc))
-    console.print(
-        f"{len(evolved)} node(s) evolved in {time.perf_counter() - t_start:.1f} s; results in {tree.results_dir}; "
-        f"next: hevo status {config}"
-    )
+    table = Table(title=f"{tree.name}: selected results in {tree.results_dir}")
+    for col in ("node", "kind", "best solved", "mean solved"):
+        table.add_column(col)
+    for r in rows:
+        if r.best_solve_rate is not None:
+            table.add_row(r.name, r.kind, f"{100 * r.best_solve_rate:.1f} %", f"{100 * r.mean_solve_rate:.1f} %")
+    Console().print(table)
+    console.print(f"{len(evolved)} node(s) evolved in {time.perf_counter() - t_start:.1f} s")
 
 
 def _evolve_node(config: str, over: dict, out: str | None) -> None:
