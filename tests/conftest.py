@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from hevo.ctrnn import Layout
-from hevo.sim.kernel import SimParams, ctrnn_program, simulate
-from hevo.sim.world import REGION_NEUTRAL, SampleBuilder
+from hevo.sim.kernel import Outcomes, SimParams, ctrnn_program, simulate
+from hevo.sim.world import MAX_PHASES, REGION_NEUTRAL, SampleBuilder
 
 QUIET = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False)
 
@@ -55,3 +55,17 @@ def one_thread():
     numba.set_num_threads(1)
     yield
     numba.set_num_threads(n)
+
+
+def outcomes(n: int | None = None, **kw) -> Outcomes:
+    """Hand-built episode outcomes: zeros (phase minima NaN) but for the fields given."""
+    n = n if n is not None else len(next(iter(kw.values())))
+    base = dict(
+        steps=np.zeros(n, int), status=np.zeros(n, int), final_dist=np.zeros(n), min_dist=np.zeros(n),
+        collisions=np.zeros(n, int), sample=np.arange(n), genome=np.zeros(n, int), phase=np.zeros(n, int),
+        phase_steps=np.zeros((n, MAX_PHASES), int), phase_min_dist=np.full((n, MAX_PHASES), np.nan),
+        phase_valid=np.zeros((n, MAX_PHASES), int), phase_invalid=np.zeros((n, MAX_PHASES), int),
+        cleaned=np.zeros(n, int), crossings=np.zeros(n, int), doors_opened=np.zeros(n, int),
+    )  # fmt: skip
+    base.update({k: np.asarray(v) for k, v in kw.items()})
+    return Outcomes(**base)

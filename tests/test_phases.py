@@ -3,14 +3,14 @@ fitness on hand-built traces, and the rescue arena's layout."""
 
 import numpy as np
 import pytest
+from conftest import outcomes
 
 from hevo.ctrnn import Layout
 from hevo.evaluate import keyed
 from hevo.preprogrammed import MoveForward
 from hevo.program import KIND_ARBITRATOR, Node, compile_program
-from hevo.sim.kernel import Outcomes, SimParams, simulate
+from hevo.sim.kernel import SimParams, simulate
 from hevo.sim.world import (
-    MAX_PHASES,
     REACHED_GOAL,
     REGION_ADVANCE,
     REGION_GOAL,
@@ -90,19 +90,6 @@ def test_a_teammate_that_stays_is_lost_behind_the_robot():
     assert np.all(np.diff(on) == 1)
 
 
-def outcomes(n=1, **kw):
-    base = dict(
-        steps=np.full(n, 1000), status=np.zeros(n, int), final_dist=np.zeros(n), min_dist=np.zeros(n),
-        collisions=np.zeros(n, int), sample=np.arange(n), genome=np.zeros(n, int), phase=np.zeros(n, int),
-        phase_steps=np.zeros((n, MAX_PHASES), int), phase_min_dist=np.full((n, MAX_PHASES), np.nan),
-        phase_valid=np.zeros((n, MAX_PHASES), int), phase_invalid=np.zeros((n, MAX_PHASES), int),
-        cleaned=np.zeros(n, int), crossings=np.zeros(n, int), doors_opened=np.zeros(n, int),
-    )  # fmt: skip
-    for k, v in kw.items():
-        base[k] = np.asarray(v)
-    return Outcomes(**base)
-
-
 def test_f_derived_on_hand_built_traces():
     out = outcomes(
         2, steps=[30, 500], phase_steps=[[10, 20, 0, 0], [100, 200, 200, 0]],
@@ -115,7 +102,7 @@ def test_f_derived_on_hand_built_traces():
 def test_f_monolithic_on_hand_built_traces():
     d = np.array([[1.0, 2.0, 2.0, 1.0]] * 3)
     out = outcomes(
-        3, phase=[0, 1, 2], status=[TIME_EXPIRED, TIME_EXPIRED, REACHED_GOAL],
+        3, steps=[1000] * 3, phase=[0, 1, 2], status=[TIME_EXPIRED, TIME_EXPIRED, REACHED_GOAL],
         phase_min_dist=[[0.25, np.nan, np.nan, np.nan], [0.0, 0.5, np.nan, np.nan], [0.0, 0.1, 0.0, np.nan]],
     )  # fmt: skip
     f = f_monolithic(out, d, 3)

@@ -4,13 +4,14 @@ arena's layout."""
 
 import numpy as np
 import pytest
+from conftest import outcomes
 
 from hevo.ctrnn import Layout
 from hevo.evaluate import keyed
 from hevo.preprogrammed import MoveForward, PushButton
 from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
-from hevo.sim.kernel import Outcomes, SimParams, simulate
-from hevo.sim.world import MAX_PHASES, REACHED_GOAL, REGION_NEUTRAL, SENSORS, TIME_EXPIRED, SampleBuilder
+from hevo.sim.kernel import SimParams, simulate
+from hevo.sim.world import REACHED_GOAL, REGION_NEUTRAL, SENSORS, TIME_EXPIRED, SampleBuilder
 from hevo.tasks import TASKS
 from hevo.tasks.fitness import f_two_rooms
 from hevo.tasks.rooms import PATTERNS
@@ -131,15 +132,7 @@ def test_crossings_count_moves_between_the_two_rooms():
 
 
 def test_f_two_rooms_cases():
-    n = 2
-    out = Outcomes(
-        steps=np.array([250, 1000]), status=np.array([REACHED_GOAL, TIME_EXPIRED]), final_dist=np.zeros(n),
-        min_dist=np.array([0.0, 0.3]), collisions=np.zeros(n, int), sample=np.arange(n), genome=np.zeros(n, int),
-        phase=np.zeros(n, int), phase_steps=np.zeros((n, MAX_PHASES), int),
-        phase_min_dist=np.zeros((n, MAX_PHASES)), phase_valid=np.zeros((n, MAX_PHASES), int),
-        phase_invalid=np.zeros((n, MAX_PHASES), int), cleaned=np.zeros(n, int), crossings=np.zeros(n, int),
-        doors_opened=np.zeros(n, int),
-    )  # fmt: skip
+    out = outcomes(steps=[250, 1000], status=[REACHED_GOAL, TIME_EXPIRED], min_dist=[0.0, 0.3])
     assert f_two_rooms(out, np.array([1.0, 1.2]), 1000) == pytest.approx([1 + 10 * 0.75, 0.75])
 
 

@@ -4,27 +4,13 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from conftest import QUIET, constant_genome, run_one
+from conftest import QUIET, constant_genome, outcomes, run_one
 
 from hevo.evaluate import keyed
-from hevo.sim.kernel import Outcomes
-from hevo.sim.world import COLLIDED, MAX_PHASES, REACHED_GOAL, ROBOT_RADIUS, TIME_EXPIRED, WRONG_WAY
+from hevo.sim.world import COLLIDED, REACHED_GOAL, ROBOT_RADIUS, TIME_EXPIRED, WRONG_WAY
 from hevo.tasks import TASKS
 from hevo.tasks.fitness import f_exit_room, f_maze
 from hevo.tasks.maze import load_maze, shipped_mazes
-
-
-def outcomes(**kw):
-    n = len(next(iter(kw.values())))
-    base = dict(
-        steps=np.zeros(n, int), status=np.zeros(n, int), final_dist=np.zeros(n), min_dist=np.zeros(n),
-        collisions=np.zeros(n, int), sample=np.arange(n), genome=np.zeros(n, int), phase=np.zeros(n, int),
-        phase_steps=np.zeros((n, MAX_PHASES), int), phase_min_dist=np.full((n, MAX_PHASES), np.nan),
-        phase_valid=np.zeros((n, MAX_PHASES), int), phase_invalid=np.zeros((n, MAX_PHASES), int),
-        cleaned=np.zeros(n, int), crossings=np.zeros(n, int), doors_opened=np.zeros(n, int),
-    )  # fmt: skip
-    base.update({k: np.asarray(v) for k, v in kw.items()})
-    return Outcomes(**base)
 
 
 def test_f_maze_cases():
