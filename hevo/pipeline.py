@@ -223,24 +223,29 @@ def with_overrides(tree: Tree, **over: int | None) -> Tree:
 Announce = Callable[[str, str], None]  # node, message
 
 
-def evolve_node(res: Resolver, name: str, progress: Progress | None = None, fresh: bool = False) -> dict:
-    """All runs of one node (resumed where they stopped), their post-evaluation, and the selected result."""
+def prepare_node(res: Resolver, name: str, fresh: bool = False) -> Path:
+    """The node's run directory, created (or checked to hold this same configuration); emptied when `fresh`."""
+    spec = res.tree.nodes[name]
+    assert isinstance(spec, NodeConfig)
+    out = res.work_dir(name)
+    if fresh and out.exists():
+        shutil.rmtree(out)
+    kids = {c: res.result_hash(c) for c in spec.children}
+    prepare_output(spec, out, digest=res.shape_digest(name), extra={"tree": str(res.tree.path), "children": kids})
+    return out
+
+
+def select_node(res: Resolver, name: str) -> dict:
+    """Post-evaluate every finished run of the node, pick the best and write RESULTS/NODE.json."""
     tree = res.tree
     spec = tree.nodes[name]
     assert isinstance(spec, NodeConfig)
     subject = res.subject(name)
     out = res.work_dir(name)
-    if fresh and out.exists():
-        shutil.rmtree(out)
-    kids = {c: res.result_hash(c) for c in spec.children}
-    prepare_output(spec, out, digest=res.shape_digest(name), extra={"tree": str(tree.path), "children": kids})
-    lock = out / ".lock"
-    atomic_write(lock, str(os.getpid()).encode())
-    try:
-        states = [evolve_run(subject, r, out, progress) for r in range(spec.evolution.runs)]
-        pe = posteval_subject(subject, out)
-    finally:
-        lock.unlink(missing_ok=True)
+    states = [load_run(out, r) for r in range(spec.evolution.runs)]
+    if any(s is None or s.generation < spec.evolution.generations for s in states):
+        raise ConfigError(f"{out}: not every run of {name!r} has finished; evolve it first")
+    pe = posteval_subject(subject, out)
     best = pe["best_run"]
     genome = states[best].best_genome
     layout = [len(spec.inputs), spec.hidden, spec.n_outputs]
@@ -267,6 +272,22 @@ def evolve_node(res: Resolver, name: str, progress: Progress | None = None, fres
     tree.results_dir.mkdir(parents=True, exist_ok=True)
     atomic_write(result_path(tree, name), (json.dumps(result, indent=1) + "\n").encode())
     return result
+
+
+def evolve_node(res: Resolver, name: str, progress: Progress | None = None, fresh: bool = False) -> dict:
+    """All runs of one node (resumed where they stopped), their post-evaluation, and the selected result."""
+    spec = res.tree.nodes[name]
+    assert isinstance(spec, NodeConfig)
+    out = prepare_node(res, name, fresh)
+    subject = res.subject(name)
+    lock = out / ".lock"
+    atomic_write(lock, str(os.getpid()).encode())
+    try:
+        for r in range(spec.evolution.runs):
+            evolve_run(subject, r, out, progress)
+        return select_node(res, name)
+    finally:
+        lock.unlink(missing_ok=True)
 
 
 def plan(tree: Tree, only: str | None = None, start: str | None = None) -> tuple[list[str], set[str]]:
