@@ -10,6 +10,7 @@ from pathlib import Path
 import click
 from pydantic import ValidationError
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
@@ -20,7 +21,7 @@ console = Console(stderr=True)
 
 
 def _fail(msg: str) -> None:
-    console.print(f"[bold red]error:[/] {msg}", highlight=False, soft_wrap=True)
+    console.print(f"[bold red]error:[/] {escape(msg)}", highlight=False, soft_wrap=True)
     sys.exit(EXIT_BAD_INPUT)
 
 
@@ -93,7 +94,12 @@ def _reporter(bar: Progress, node: NodeConfig):
 )
 @click.option("--work", type=click.Path(file_okay=False), help="tree file: run directories here (default: the tree's)")
 @click.option("--threads", type=int, help="compiled-kernel threads (default: all cores)")
-def evolve(config, runs, generations, population, samples, seed, out, start, only, results, work, threads) -> None:
+@click.option("--cluster", metavar="SPEC", help="run on dask: local[:N], tcp://HOST:PORT or slurm (hevo[cluster])")
+@click.option("--cluster-config", type=click.Path(dir_okay=False), help="YAML of SLURMCluster options, and jobs: N")
+def evolve(
+    config, runs, generations, population, samples, seed, out, start, only, results, work, threads, cluster,
+    cluster_config,
+) -> None:  # fmt: skip
     """Evolve a tree (TREE.yaml: every node bottom-up, cached) or a single node (NODE.yaml).
 
     Re-running resumes where it stopped; in a tree only missing or stale nodes are evolved.
@@ -110,10 +116,58 @@ def evolve(config, runs, generations, population, samples, seed, out, start, onl
             raise ConfigError(f"{config}: --from, --only, --results and --work need a tree file (with `nodes:`)")
     except ConfigError as exc:
         _fail(str(exc))
-    if tree_file:
+    if cluster:
+        _evolve_on_cluster(config, tree_file, over, start, only, results, work, out, cluster, cluster_config)
+    elif tree_file:
         _evolve_tree(config, over, start, only, results, work)
     else:
         _evolve_node(config, over, out)
+
+
+def _evolve_on_cluster(config, tree_file, over, start, only, results, work, out, spec, spec_config) -> None:
+    from hevo.cluster import TreeRef, evolve_tree_distributed, make_client, node_run_task
+
+    t_start = time.perf_counter()
+    overrides = tuple(sorted((k, v) for k, v in over.items() if v is not None))
+    client = None
+    try:
+        client, threads = make_client(spec, spec_config)
+        console.print(f"dask cluster {spec}: {len(client.scheduler_info()['workers'])} worker(s)")
+        if tree_file:
+            ref = TreeRef(str(Path(config).resolve()), overrides, results, work)
+            evolved = evolve_tree_distributed(
+                client, ref, only, start, threads, announce=lambda n, m: console.print(f"[bold]{n}[/]: {m}")
+            )
+            console.print(f"{len(evolved)} node(s) evolved in {time.perf_counter() - t_start:.1f} s on {spec}")
+        else:
+            node = _with_overrides(load_node(config), config, **over)
+            out_dir = Path(out) if out else Path("runs") / node.name
+            from hevo.evolve import prepare_output
+
+            prepare_output(node, out_dir)
+            futs = [
+                client.submit(
+                    node_run_task,
+                    str(Path(config).resolve()),
+                    overrides,
+                    str(out_dir.resolve()),
+                    r,
+                    threads,
+                    pure=False,
+                )  # fmt: skip
+                for r in range(node.evolution.runs)
+            ]
+            gens = client.gather(futs)
+            console.print(f"{len(gens)} run(s) done in {time.perf_counter() - t_start:.1f} s on {spec}; next: "
+                          f"hevo posteval {out_dir}")  # fmt: skip
+    except ConfigError as exc:
+        _fail(str(exc))
+    finally:
+        if client is not None:
+            cluster = client.cluster
+            client.close()
+            if cluster is not None:
+                cluster.close()
 
 
 def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, results, work) -> None:
