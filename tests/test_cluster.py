@@ -17,8 +17,10 @@ from hevo.tree import load_tree
 
 distributed = pytest.importorskip("distributed")
 
-SLOWER = TREE.replace("generations: 1, runs: 1, population: 6, elites: 2, samples: 2",
-                      "generations: 6, runs: 2, population: 12, elites: 2, samples: 4").replace("steps: 20", "steps: 60")  # fmt: skip
+SLOWER = TREE.replace(
+    "generations: 1, runs: 1, population: 6, elites: 2, samples: 2",
+    "generations: 6, runs: 2, population: 12, elites: 2, samples: 4",
+).replace("steps: 20", "steps: 60")
 COMPARED = ("key", "hash", "genome", "run", "generation", "best_solve_rate", "mean_solve_rate", "history")
 
 
