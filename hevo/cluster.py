@@ -107,7 +107,7 @@ def make_client(spec: str, config: str | None = None):
         return Client(cluster), threads
     if spec.startswith("tcp://"):
         try:
-            return Client(spec, timeout="20s"), None
+            return Client(spec, timeout="10s"), None
         except OSError as exc:
             raise ConfigError(f"--cluster {spec}: cannot reach the scheduler ({exc})") from None
     if spec == "slurm":

@@ -85,3 +85,30 @@ def test_a_worker_killed_mid_run_still_gives_identical_results(tmp_path, client)
     assert out.get("evolved") == ["left", "back", "top"]
     assert results(tmp_path / "trained") == want
     assert not list((tmp_path / "trained").glob(".*tmp*"))
+
+
+def test_readme_slurm_config_makes_a_job_script():
+    import re
+
+    import yaml
+
+    text = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    data = yaml.safe_load(re.search(r"```yaml\n(queue:.*?)```", text, re.S).group(1))
+    assert data.pop("jobs") == 10
+    from dask_jobqueue import SLURMCluster
+
+    with SLURMCluster(**data) as cluster:
+        script = cluster.job_script()
+    assert "#SBATCH -p normal" in script and "#SBATCH -A my-lab" in script
+    assert "source ~/hevo/.venv/bin/activate" in script
+
+
+@pytest.mark.parametrize("spec", ["bogus", "local:x", "local:0", "tcp://127.0.0.1:1"])
+def test_bad_cluster_specs_are_clear_errors(tmp_path, spec):
+    from click.testing import CliRunner
+
+    from hevo.cli import main
+
+    p = write(tmp_path, TREE)
+    r = CliRunner().invoke(main, ["evolve", str(p), "--cluster", spec])
+    assert r.exit_code == 2 and "Traceback" not in r.output and "--cluster" in r.output, r.output
