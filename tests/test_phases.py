@@ -144,13 +144,13 @@ def test_rescue_arena_layout():
         assert not blocking.any()
 
 
-def test_return_to_room_starts_at_an_arm_end_facing_back_with_the_teammate():
+def test_return_to_room_starts_at_an_arm_end_with_the_teammate():
     task = TASKS["return-to-room"]()
     batch = task.samples([keyed(4, 1, k) for k in range(4)], [0, 1, 2, 3])
     assert task.n_configs == 4 and batch.n_phases.tolist() == [1] * 4
     for k in range(4):
         assert np.allclose(batch.teammate[k], batch.start[k, :2])
-        # arm ends are 3 cells from the centre line: facing back means facing the junction in y (heading +-90 deg +- 20)
+        # arm ends are 3 cells from the centre line, one cell above or below the crossing corridor
         assert abs(abs(batch.start[k, 0]) - 3 * batch.region_geom[k, 2]) <= 0.05 + 1e-9
-        assert abs(abs(np.degrees(batch.start[k, 2])) - 90) <= 20.0 + 1e-9
+        assert -np.pi <= batch.start[k, 2] <= np.pi
         assert batch.light_start[k + 1] == batch.light_start[k]  # no lights on the way back

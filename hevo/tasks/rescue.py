@@ -10,7 +10,8 @@ own region labels and waypoint:
     return  wrong arms end the sample, the room is the goal; waypoint: the exit
 
 "Return to Room" is the same arena with the robot (and its teammate) starting at the end of one of the four
-arms, in the return phase only.
+arms with a random heading, in the return phase only: in the whole rescue the robot meets its teammate facing
+the arm's dead end, so Return to Room must start by turning round.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from hevo.sim.world import (
     SampleBuilder,
     sensor_personality,
 )
-from hevo.tasks.maze import CELL, CELL_JITTER, HEADING_JITTER_DEG, START_JITTER, WALL, Maze
+from hevo.tasks.maze import CELL, CELL_JITTER, START_JITTER, WALL, Maze
 from hevo.tasks.room import _overlaps
 
 PHASES = ("room", "maze", "return")
@@ -126,12 +127,10 @@ def add_rescue_sample(
         labels, waypoints, phase_on_near = layers, [exit_pt, teammate, exit_pt], 1
         goal, goal_dist = exit_pt, float(np.hypot(exit_pt[0] - px, exit_pt[1] - py))
     elif mode == "return":
-        # at the end of the arm, facing back along it
+        # at the end of the arm, any heading
         end = m.cells[goal_cell].astype(float)
-        prev = m.cells[cells[-2]].astype(float)
-        heading = np.arctan2(*(prev - end)[::-1]) + np.radians(rng.uniform(-HEADING_JITTER_DEG, HEADING_JITTER_DEG))
         px, py = end * s + rng.uniform(-START_JITTER, START_JITTER, size=2)
-        start = (px, py, heading)
+        start = (px, py, rng.uniform(-np.pi, np.pi))
         teammate = (px, py)  # already found: it follows from the first cycle
         labels, waypoints, phase_on_near = layers[2], [exit_pt], -1
         goal, goal_dist = exit_pt, float(np.hypot(exit_pt[0] - px, exit_pt[1] - py))
