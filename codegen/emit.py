@@ -1,0 +1,105 @@
+"""C emission: the quantised tree rendered through the jinja2 templates in codegen/templates/."""
+
+from __future__ import annotations
+
+import re
+from importlib import resources
+from pathlib import Path
+
+import jinja2
+
+from codegen.fixed import (
+    F_NHID,
+    LUT_MIN,
+    LUT_SHIFT,
+    LUT_SIZE,
+    Q_RATE,
+    Q_W,
+    Q_X,
+    STEPS_PER_COMMAND,
+    Y_SAT,
+    FixedProgram,
+)
+from hevo import __version__
+from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
+from hevo.sim.world import SENSORS
+
+C_KEYWORDS = frozenset(
+    "auto break case char const continue default do double else enum extern float for goto if inline int long "
+    "register restrict return short signed sizeof static struct switch typedef union unsigned void volatile "
+    "while _Bool _Complex _Imaginary".split()
+)
+
+
+class NameError_(ValueError):
+    pass
+
+
+def c_name(name: str) -> str:
+    """A node or tree name as a C identifier fragment: letters, digits and '_', not a keyword."""
+    ident = re.sub(r"[^A-Za-z0-9_]", "_", name)
+    if not ident or ident[0].isdigit():
+        ident = "n_" + ident
+    if ident in C_KEYWORDS:
+        raise NameError_(f"{name!r} would be the C keyword {ident!r}; rename it")
+    return ident
+
+
+def _env() -> jinja2.Environment:
+    loader = jinja2.FunctionLoader(lambda n: resources.files("codegen").joinpath("templates", n).read_text())
+    return jinja2.Environment(loader=loader, undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
+
+
+def generate(fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, source: str = "") -> list[Path]:
+    """Write PREFIX.h and PREFIX.c (PREFIX = hevo_TREE) into `out`; return their paths."""
+    prefix = f"hevo_{c_name(tree)}".lower()
+    node_defs, seen = [], set()
+    for row, path in enumerate(fp.names):
+        macro = "__".join(c_name(p) for p in path.split("/")).upper()
+        if macro in seen:
+            raise NameError_(f"two nodes map to the C name {macro}")
+        seen.add(macro)
+        node_defs.append({"macro": macro, "row": row, "path": path})
+    ctx = {
+        "prefix": prefix,
+        "PREFIX": prefix.upper(),
+        "guard": f"{prefix.upper()}_H",
+        "version": __version__,
+        "source": source or tree,
+        "tree": tree,
+        "n_nodes": fp.nodes.shape[0],
+        "n_sensors": len(SENSORS),
+        "sensors": list(SENSORS),
+        "node_defs": node_defs,
+        "names": fp.names,
+        "nodes": fp.nodes.tolist(),
+        "links": fp.links.tolist(),
+        "params": fp.params.tolist(),
+        "rates": fp.rates.tolist(),
+        "lut": fp.lut.tolist(),
+        "q_x": Q_X,
+        "q_w": Q_W,
+        "q_rate": Q_RATE,
+        "y_sat": Y_SAT,
+        "lut_min": LUT_MIN,
+        "lut_shift": LUT_SHIFT,
+        "lut_size": LUT_SIZE,
+        "jbot": jbot,
+        "kind_arbitrator": KIND_ARBITRATOR,
+        "kind_preprogrammed": KIND_PREPROGRAMMED,
+        "pp_linear": PP_LINEAR,
+        "pp_offline": PP_OFFLINE,
+        "n_hidden": fp.n_hidden,
+        "n_out": fp.n_out,
+        "n_istate": fp.n_istate,
+        "max_hidden": max(1, int(fp.nodes[:, F_NHID].max())),
+        "steps_per_command": STEPS_PER_COMMAND,
+    }
+    out.mkdir(parents=True, exist_ok=True)
+    env = _env()
+    paths = []
+    for tpl, suffix in (("tree.h.j2", ".h"), ("tree.c.j2", ".c")):
+        p = out / f"{prefix}{suffix}"
+        p.write_text(env.get_template(tpl).render(**ctx))
+        paths.append(p)
+    return paths

@@ -1,0 +1,325 @@
+"""Quantisation of a compiled tree and the pure-integer reference of one control cycle.
+
+The generated C (codegen/templates/) and this module compute the same integers; `reference_step` is the oracle
+the C is checked against bit for bit.  Formats (all values int16 or int32, every product widened explicitly):
+
+    inputs, z = sigma(y + b), outputs, wheel commands   Q12 in int16   (1.0 = 4096)
+    weights and biases                                 Q11 in int16   (genes in [-10, 10] -> |q| <= 20480)
+    accumulators  sum w . x                            Q23 in int32   (bound checked: |sum| < 2^31)
+    hidden state y                                     Q12 in int32, saturated at +-Y_SAT (128.0)
+    rate 0.2 / tau                                     Q15 in uint16  (at most 2.0 - 2^-15)
+    rate * (S - y)                                     int64 product, then >> 15 with rounding
+
+sigma is a 257-entry Q12 table over [-8, 8] (step 1/16) with linear interpolation; beyond it saturates.
+Rounding is `(v + (1 << (s - 1))) >> s` (arithmetic shift, as C on gcc, avr-gcc and XC16).  Interval
+analysis: the worst |sum| of every network is computed from its actual weights; a tree whose sum could
+overflow is refused, and the hidden state, whose bound cannot be proved when 0.2 / tau > 1, saturates.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hevo.program import (
+    K_CHILD,
+    K_END,
+    K_IN,
+    K_ISTATE,
+    K_KIND,
+    K_LOCKING,
+    K_NHID,
+    K_NIN,
+    K_NOUT,
+    K_PARAM,
+    K_PP,
+    KIND_ARBITRATOR,
+    KIND_PREPROGRAMMED,
+    PP_LINEAR,
+    PP_OFFLINE,
+    PP_SCRIPT,
+    Program,
+)
+
+Q_X = 12
+Q_W = 11
+Q_ACC = Q_X + Q_W
+Q_RATE = 15
+ONE = 1 << Q_X
+Y_SAT = 128 << Q_X
+LUT_MIN = -8 << Q_X  # sigma table domain [-8, 8)
+LUT_SHIFT = 8  # Q12 / 16 per entry
+LUT_SIZE = 257
+INT32_MAX = 2**31 - 1
+# wheel command -> steps/s: v = (o - 0.5) * 2 * 0.1 m/s, 1000 steps per 2 pi 20.5 mm
+STEPS_PER_COMMAND = round(2 * 0.1 / (2 * math.pi * 0.0205 / 1000) / ONE * 65536)
+
+# columns of the fixed-point node table
+(F_KIND, F_NIN, F_NHID, F_NOUT, F_IN, F_CHILD, F_PARAM, F_HOFF, F_OOFF, F_ISTATE, F_END, F_PP, F_LOCKING) = range(13)
+FCOLS = 13
+
+
+class QuantisationError(ValueError):
+    pass
+
+
+def sigmoid_lut() -> np.ndarray:
+    x = LUT_MIN / ONE + np.arange(LUT_SIZE) / 16.0
+    return np.round(ONE / (1.0 + np.exp(-x))).astype(np.int64)
+
+
+def q(v: float, bits: int) -> int:
+    return int(np.round(v * (1 << bits)))
+
+
+@dataclass
+class FixedProgram:
+    nodes: np.ndarray  # (N, FCOLS) int
+    links: np.ndarray  # sensor indices and child rows
+    params: np.ndarray  # int16 values
+    rates: np.ndarray  # uint16, one per hidden neuron
+    lut: np.ndarray  # 257 x Q12
+    names: list[str]
+    n_hidden: int
+    n_out: int
+    n_istate: int
+    acc_bound: int  # the largest |sum| any network can reach, in Q23
+
+    def check_ranges(self) -> None:
+        if self.params.size and (self.params.min() < -32768 or self.params.max() > 32767):
+            raise QuantisationError("a parameter does not fit int16")
+
+
+def quantise(prog: Program) -> FixedProgram:
+    """The integer tables of a trained program (no node under evolution)."""
+    if prog.evolve_offset >= 0:
+        raise QuantisationError("the program still has a node under evolution")
+    n = prog.size
+    nodes = np.zeros((n, FCOLS), dtype=np.int64)
+    params: list[int] = []
+    rates: list[int] = []
+    h_off = o_off = 0
+    bound = 0
+    for r in range(n):
+        row = prog.nodes[r]
+        kind, a, b, c = row[K_KIND], row[K_NIN], row[K_NHID], row[K_NOUT]
+        nodes[r, [F_KIND, F_NIN, F_NHID, F_NOUT, F_IN, F_CHILD, F_ISTATE, F_END, F_PP, F_LOCKING]] = [
+            kind, a, b, c, row[K_IN], row[K_CHILD], row[K_ISTATE], row[K_END], row[K_PP], row[K_LOCKING]
+        ]  # fmt: skip
+        nodes[r, F_PARAM] = len(params)
+        p0 = row[K_PARAM]
+        if kind == KIND_PREPROGRAMMED:
+            pp = row[K_PP]
+            if pp == PP_LINEAR:
+                params += [q(v, Q_W) for v in prog.params[p0 : p0 + 2 + 2 * a]]
+            elif pp == PP_SCRIPT:
+                n_seg = int(prog.params[p0])
+                params.append(n_seg)
+                for s in range(n_seg):
+                    lft, rgt, steps = prog.params[p0 + 1 + 3 * s : p0 + 4 + 3 * s]
+                    params += [q(lft, Q_X), q(rgt, Q_X), int(steps)]
+            elif pp == PP_OFFLINE:
+                params += [int(prog.params[p0]), q(prog.params[p0 + 1], Q_X)]
+            continue
+        g = prog.params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
+        w_in = g[: a * b]
+        w_hh = g[a * b : a * b + b * b]
+        b_h = g[a * b + b * b : a * b + b * b + b]
+        tau_g = g[a * b + b * b + b : a * b + b * b + 2 * b]
+        w_out = g[a * b + b * b + 2 * b : a * b + b * b + 2 * b + c * b]
+        b_out = g[a * b + b * b + 2 * b + c * b :]
+        block = [q(v, Q_W) for v in (*w_in, *w_hh, *b_h, *w_out, *b_out)]
+        for v in tau_g:
+            tau = 10.0 ** (-1.0 + 2.5 * (v + 10.0) / 20.0)
+            rates.append(min(max(q(0.2 / tau, Q_RATE), 1), 65535))
+        nodes[r, F_HOFF] = h_off
+        nodes[r, F_OOFF] = o_off
+        h_off += b
+        o_off += c
+        # interval analysis: inputs and z in [0, 1], |o_prev| <= 1
+        qb = np.array(block, dtype=np.int64)
+        wi = np.abs(qb[: a * b]).reshape(b, a).sum(axis=1)
+        wh = np.abs(qb[a * b : a * b + b * b]).reshape(b, b).sum(axis=1)
+        hidden_sum = int((wi + wh).max()) * ONE if b else 0
+        wo = np.abs(qb[a * b + b * b + b : a * b + b * b + b + c * b]).reshape(c, b).sum(axis=1)
+        out_sum = int(wo.max()) * ONE + int(np.abs(qb[-c:]).max()) * ONE + ONE * (1 << Q_W)
+        bound = max(bound, hidden_sum, out_sum)
+        params += block
+    if bound > INT32_MAX:
+        raise QuantisationError(f"a network's weighted sum can reach {bound / 2**Q_ACC:.0f}: more than int32 in Q23")
+    fp = FixedProgram(
+        nodes=nodes,
+        links=prog.links.copy(),
+        params=np.array(params, dtype=np.int64),
+        rates=np.array(rates, dtype=np.int64),
+        lut=sigmoid_lut(),
+        names=list(prog.names),
+        n_hidden=h_off,
+        n_out=o_off,
+        n_istate=prog.n_istate,
+        acc_bound=bound,
+    )
+    fp.check_ranges()
+    return fp
+
+
+# ------------------------------------------------------------------ the integer reference (mirrors the C)
+
+
+def rshift_round(v: int, s: int) -> int:
+    return (v + (1 << (s - 1))) >> s
+
+
+def sat(v: int, lo: int, hi: int) -> int:
+    return lo if v < lo else hi if v > hi else v
+
+
+def sigma(lut: np.ndarray, u: int) -> int:
+    u = sat(u - LUT_MIN, 0, (LUT_SIZE - 1) << LUT_SHIFT)
+    i = u >> LUT_SHIFT
+    if i >= LUT_SIZE - 1:
+        return int(lut[LUT_SIZE - 1])
+    frac = u & ((1 << LUT_SHIFT) - 1)
+    lo = int(lut[i])
+    return lo + rshift_round((int(lut[i + 1]) - lo) * frac, LUT_SHIFT)
+
+
+@dataclass
+class FixedState:
+    y: list[int]
+    z: list[int]
+    o: list[int]
+    ist: list[int]
+
+
+def new_state(fp: FixedProgram) -> FixedState:
+    st = FixedState([0] * fp.n_hidden, [0] * fp.n_hidden, [0] * fp.n_out, [0] * fp.n_istate)
+    reset_subtree(fp, st, 0)
+    st.ist[0] = -1
+    return st
+
+
+def _reset_node(fp: FixedProgram, st: FixedState, n: int) -> None:
+    row = fp.nodes[n]
+    if row[F_KIND] == KIND_PREPROGRAMMED:
+        st.ist[row[F_ISTATE]] = 0
+        st.ist[row[F_ISTATE] + 1] = 0
+        return
+    a, b, c = int(row[F_NIN]), int(row[F_NHID]), int(row[F_NOUT])
+    p0, h0, o0 = int(row[F_PARAM]), int(row[F_HOFF]), int(row[F_OOFF])
+    for i in range(b):
+        st.y[h0 + i] = 0
+        st.z[h0 + i] = sigma(fp.lut, int(fp.params[p0 + a * b + b * b + i]) << (Q_X - Q_W))
+    for k in range(c):
+        st.o[o0 + k] = 0
+    if row[F_KIND] == KIND_ARBITRATOR:
+        st.ist[row[F_ISTATE]] = -1
+
+
+def reset_subtree(fp: FixedProgram, st: FixedState, n: int) -> None:
+    for m in range(n, int(fp.nodes[n, F_END])):
+        _reset_node(fp, st, m)
+
+
+def _step_ctrnn(fp: FixedProgram, st: FixedState, n: int, x: list[int], jbot: bool) -> None:
+    row = fp.nodes[n]
+    a, b, c = int(row[F_NIN]), int(row[F_NHID]), int(row[F_NOUT])
+    p0, h0, o0, i0 = int(row[F_PARAM]), int(row[F_HOFF]), int(row[F_OOFF]), int(row[F_IN])
+    prm = fp.params
+    xs = [x[int(fp.links[i0 + j])] for j in range(a)]
+    ny = []
+    for i in range(b):
+        acc = 0
+        for j in range(a):
+            acc += int(prm[p0 + i * a + j]) * xs[j]
+        for j in range(b):
+            acc += int(prm[p0 + a * b + i * b + j]) * st.z[h0 + j]
+        delta = rshift_round(acc, Q_W) - st.y[h0 + i]
+        ny.append(sat(st.y[h0 + i] + rshift_round(int(fp.rates[h0 + i]) * delta, Q_RATE), -Y_SAT, Y_SAT))
+    hb = p0 + a * b + b * b
+    for i in range(b):
+        st.y[h0 + i] = ny[i]
+        st.z[h0 + i] = sigma(fp.lut, ny[i] + (int(prm[hb + i]) << (Q_X - Q_W)))
+    wo = hb + b
+    bo = wo + c * b
+    for k in range(c):
+        acc = int(prm[bo + k]) << Q_X
+        if jbot:
+            acc += st.o[o0 + k] << Q_W
+        for j in range(b):
+            acc += int(prm[wo + k * b + j]) * st.z[h0 + j]
+        st.o[o0 + k] = sigma(fp.lut, rshift_round(acc, Q_W))
+
+
+def reference_step(fp: FixedProgram, st: FixedState, x: list[int], jbot: bool = True) -> tuple[int, int, int, int]:
+    """One control cycle from Q12 inputs `x` (one per sensor): (left, right, clean) commands in Q12 and the row
+    of the active primitive.  Mirrors hevo.program.program_step in integers."""
+    locked = st.ist[0] >= 0
+    n = 0
+    while True:
+        row = fp.nodes[n]
+        kind = row[F_KIND]
+        if kind == KIND_ARBITRATOR:
+            c = int(row[F_NOUT])
+            o0 = int(row[F_OOFF])
+            slot = int(row[F_ISTATE])
+            if locked:
+                choice = st.ist[slot]
+            else:
+                choice, best = 0, st.o[o0]
+                for i in range(1, c):
+                    if st.o[o0 + i] > best:
+                        choice, best = i, st.o[o0 + i]
+            _step_ctrnn(fp, st, n, x, jbot)
+            child = int(fp.links[int(row[F_CHILD]) + choice])
+            if choice != st.ist[slot]:
+                reset_subtree(fp, st, child)
+                st.ist[slot] = choice
+            n = child
+        elif kind == KIND_PREPROGRAMMED:
+            return (*_step_preprogrammed(fp, st, n, x), n)
+        else:
+            _step_ctrnn(fp, st, n, x, jbot)
+            o0 = int(row[F_OOFF])
+            clean = st.o[o0 + 2] if row[F_NOUT] > 2 else 0
+            return st.o[o0], st.o[o0 + 1], clean, n
+
+
+def _step_preprogrammed(fp: FixedProgram, st: FixedState, n: int, x: list[int]) -> tuple[int, int, int]:
+    row = fp.nodes[n]
+    p0 = int(row[F_PARAM])
+    prm = fp.params
+    pp = row[F_PP]
+    if pp == PP_LINEAR:
+        a, i0 = int(row[F_NIN]), int(row[F_IN])
+        acc_l = int(prm[p0]) << Q_X
+        acc_r = int(prm[p0 + 1]) << Q_X
+        for j in range(a):
+            v = x[int(fp.links[i0 + j])]
+            acc_l += int(prm[p0 + 2 + j]) * v
+            acc_r += int(prm[p0 + 2 + a + j]) * v
+        return sat(rshift_round(acc_l, Q_W), 0, ONE), sat(rshift_round(acc_r, Q_W), 0, ONE), 0
+    if pp == PP_OFFLINE:
+        return ONE // 2, ONE // 2, 0
+    s = int(row[F_ISTATE])
+    seg = st.ist[s]
+    qq = p0 + 1 + 3 * seg
+    out = (int(prm[qq]), int(prm[qq + 1]), 0)
+    if row[F_LOCKING]:
+        st.ist[0] = n
+    st.ist[s + 1] += 1
+    if st.ist[s + 1] >= int(prm[qq + 2]):
+        st.ist[s] = seg + 1
+        st.ist[s + 1] = 0
+        if st.ist[s] >= int(prm[p0]):
+            st.ist[s] = 0
+            if st.ist[0] == n:
+                st.ist[0] = -1
+    return out
+
+
+def steps_per_s(command_q12: int) -> int:
+    """A wheel command in Q12 to e-puck motor steps per second (|value| <= 777)."""
+    return rshift_round((command_q12 - ONE // 2) * STEPS_PER_COMMAND, 16)

@@ -1,0 +1,138 @@
+"""Build the generated C for the host, the AVR (simavr) and a Cortex-M4 (QEMU), run the equivalence harness
+(firmware/harness/) and compare its hash with the Python fixed-point reference over the same input stream."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
+from codegen.fixed import FixedProgram, new_state, reference_step
+from hevo.sim.world import SENSORS
+
+HARNESS = Path(__file__).resolve().parents[1] / "firmware" / "harness"
+CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
+TARGETS = ("host", "avr", "cm4")
+TOOLS = {"host": ["gcc"], "avr": ["avr-gcc", "simavr"], "cm4": ["arm-none-eabi-gcc", "qemu-system-arm"]}
+M32 = 0xFFFFFFFF
+
+
+class HarnessError(RuntimeError):
+    pass
+
+
+def available(target: str) -> bool:
+    return all(shutil.which(t) for t in TOOLS[target])
+
+
+@dataclass
+class Run:
+    checkpoints: list[tuple[int, int]]  # (steps, hash) every 1000 steps
+    hash: int
+    cycles_max: int
+
+
+def _xorshift(s: int) -> int:
+    s ^= (s << 13) & M32
+    s ^= s >> 17
+    s ^= (s << 5) & M32
+    return s
+
+
+def _fnv(h: int, v: int) -> int:
+    v &= 0xFFFF
+    h = ((h ^ (v & 0xFF)) * 16777619) & M32
+    return ((h ^ (v >> 8)) * 16777619) & M32
+
+
+def reference_run(fp: FixedProgram, seed: int, steps: int, jbot: bool = True) -> Run:
+    """What equiv.c prints, computed with codegen.fixed.reference_step."""
+    n = len(SENSORS)
+    rng = seed
+    x, hold = [0] * n, [0] * n
+    st = new_state(fp)
+    h = 2166136261
+    cps = []
+    for t in range(steps):
+        for i in range(n):
+            if hold[i] == 0:
+                rng = _xorshift(rng)
+                mode = rng & 3
+                if mode == 0:
+                    x[i] = 0
+                elif mode == 1:
+                    x[i] = 4096
+                else:
+                    rng = _xorshift(rng)
+                    x[i] = rng % 4097
+                rng = _xorshift(rng)
+                hold[i] = 1 + (rng & 31)
+            hold[i] -= 1
+        l, r, c, leaf = reference_step(fp, st, x, jbot)
+        for v in (l, r, c, leaf):
+            h = _fnv(h, v)
+        if (t + 1) % 1000 == 0:
+            cps.append((t + 1, h))
+    return Run(cps, h, 0)
+
+
+def _parse(text: str) -> Run:
+    cps = [(int(a, 16), int(b, 16)) for a, b in re.findall(r"^([0-9a-f]{8}) ([0-9a-f]{8})$", text, re.M)]
+    m = re.search(r"hash ([0-9a-f]{8}) cycles ([0-9a-f]{8})", text)
+    if not m:
+        raise HarnessError(f"no result line in the harness output:\n{text[-2000:]}")
+    return Run(cps, int(m.group(1), 16), int(m.group(2), 16))
+
+
+def _run(cmd: list[str], timeout: float, **kw) -> subprocess.CompletedProcess:
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False, **kw)
+    except subprocess.TimeoutExpired:
+        raise HarnessError(f"{cmd[0]} timed out after {timeout} s") from None
+
+
+def build_and_run(target: str, gen_dir: Path, prefix: str, work: Path, seed: int, steps: int) -> Run:
+    """Compile the generated tree with the harness for `target`, run it, parse its output."""
+    work.mkdir(parents=True, exist_ok=True)
+    src = [gen_dir / f"{prefix}.c", HARNESS / "equiv.c"]
+    defs = [
+        f'-DHEVO_H="{prefix}.h"', f"-DHEVO_INIT={prefix}_init", f"-DHEVO_STEP={prefix}_step",
+        f"-DHEVO_OFFLINE={prefix}_offline", f"-DHEVO_N={len(SENSORS)}", f"-I{gen_dir}",
+        f"-DHARNESS_SEED={seed}u", f"-DHARNESS_STEPS={steps}u",
+    ]  # fmt: skip
+    if target == "host":
+        exe = work / "equiv-host"
+        cc = _run(["gcc", *CFLAGS, "-O2", *defs, *map(str, src), str(HARNESS / "host.c"), "-o", str(exe)], 120)
+        _check(cc, "gcc")
+        res = _run([str(exe), str(seed), str(steps)], 600)
+        _check(res, "host harness")
+        return _parse(res.stdout)
+    if target == "avr":
+        elf = work / "equiv-avr.elf"
+        cc = _run(["avr-gcc", "-mmcu=atmega2560", *CFLAGS, "-Os", "-DHARNESS_CYCLES", *defs, *map(str, src),
+                   str(HARNESS / "avr.c"), "-o", str(elf)], 120)  # fmt: skip
+        _check(cc, "avr-gcc")
+        res = _run(["simavr", "-m", "atmega2560", "-f", "16000000", str(elf)], 1200)
+        text = re.sub(r"\x1b\[[0-9;]*m", "", res.stdout + res.stderr)
+        text = "\n".join(ln.split("UART0: ")[-1] if "UART" in ln else ln for ln in text.splitlines())
+        text = re.sub(r"\.+$", "", text, flags=re.M)  # simavr ends each UART line with a dot
+        return _parse(text)
+    if target == "cm4":
+        elf = work / "equiv-cm4.elf"
+        cc = _run(["arm-none-eabi-gcc", "-mcpu=cortex-m4", "-mthumb", "-Os", "-ffreestanding", "-nostdlib",
+                   "-nostartfiles", "-fno-tree-loop-distribute-patterns", *CFLAGS, *defs, *map(str, src),
+                   str(HARNESS / "cm4.c"), str(HARNESS / "cm4_vectors.S"), "-T", str(HARNESS / "cm4.ld"), "-lgcc", "-o", str(elf)], 120)  # fmt: skip
+        _check(cc, "arm-none-eabi-gcc")
+        res = _run(["qemu-system-arm", "-M", "netduinoplus2", "-display", "none", "-monitor", "none", "-serial",
+                    "none", "-chardev", "stdio,id=sh0", "-semihosting-config", "enable=on,target=native,chardev=sh0",
+                    "-kernel", str(elf)], 600)  # fmt: skip
+        _check(res, "qemu")
+        return _parse(res.stdout)
+    raise HarnessError(f"unknown target {target!r}")
+
+
+def _check(res: subprocess.CompletedProcess, what: str) -> None:
+    if res.returncode != 0:
+        raise HarnessError(f"{what} failed ({res.returncode}):\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}")

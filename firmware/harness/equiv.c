@@ -1,0 +1,99 @@
+/* Equivalence harness: the generated tree fed a deterministic stream of Q12 inputs (xorshift32: values held
+ * for 1-32 cycles, a quarter of them 0, a quarter 4096, the rest uniform), every output folded into an FNV-1a
+ * hash.  codegen/harness.py computes the same stream and hash with the Python fixed-point reference.  The same
+ * source runs on the host, on the AVR (16-bit int) and on a Cortex-M4; each target supplies putch() and
+ * finish(), and may define CYCLES_BEGIN / CYCLES_END to count the cycles of one control step. */
+#include <stdint.h>
+#include HEVO_H
+
+void putch(char c);
+void finish(int code);
+#ifdef HARNESS_CYCLES
+void cycles_begin(void);
+uint32_t cycles_end(void);
+#define CYCLES_BEGIN() cycles_begin()
+#define CYCLES_END() cycles_end()
+#else
+#define CYCLES_BEGIN()
+#define CYCLES_END() 0u
+#endif
+
+static uint32_t rng;
+static uint32_t cycles_max;
+
+static uint32_t xorshift(void)
+{
+    rng ^= rng << 13;
+    rng ^= rng >> 17;
+    rng ^= rng << 5;
+    return rng;
+}
+
+void HEVO_OFFLINE(uint8_t node) { (void)node; }
+
+static void put_str(const char *s)
+{
+    while (*s) {
+        putch(*s++);
+    }
+}
+
+static void put_hex(uint32_t v)
+{
+    int8_t i;
+    for (i = 7; i >= 0; i--) {
+        putch("0123456789abcdef"[(v >> (4 * i)) & 0xFu]);
+    }
+}
+
+static uint32_t fnv(uint32_t h, uint16_t v)
+{
+    h = (h ^ (v & 0xFFu)) * 16777619u;
+    return (h ^ (v >> 8)) * 16777619u;
+}
+
+void harness(uint32_t seed, uint32_t steps)
+{
+    int16_t in[HEVO_N], out[3];
+    uint8_t hold[HEVO_N];
+    uint32_t h = 2166136261u, t;
+    uint8_t i, leaf;
+    rng = seed;
+    HEVO_INIT();
+    for (i = 0; i < HEVO_N; i++) {
+        in[i] = 0;
+        hold[i] = 0;
+    }
+    for (t = 0; t < steps; t++) {
+        uint32_t c;
+        for (i = 0; i < HEVO_N; i++) {
+            if (hold[i] == 0) {
+                uint32_t mode = xorshift() & 3u;
+                in[i] = mode == 0u ? 0 : (mode == 1u ? 4096 : (int16_t)(xorshift() % 4097u));
+                hold[i] = (uint8_t)(1u + (xorshift() & 31u));
+            }
+            hold[i]--;
+        }
+        CYCLES_BEGIN();
+        leaf = HEVO_STEP(in, out);
+        c = CYCLES_END();
+        if (c > cycles_max) {
+            cycles_max = c;
+        }
+        h = fnv(h, (uint16_t)out[0]);
+        h = fnv(h, (uint16_t)out[1]);
+        h = fnv(h, (uint16_t)out[2]);
+        h = fnv(h, leaf);
+        if ((t + 1u) % 1000u == 0u) {
+            put_hex(t + 1u);
+            putch(' ');
+            put_hex(h);
+            putch('\n');
+        }
+    }
+    put_str("hash ");
+    put_hex(h);
+    put_str(" cycles ");
+    put_hex(cycles_max);
+    putch('\n');
+}

@@ -1,0 +1,148 @@
+"""Generated C against the Python fixed-point reference, bit for bit, on the host, an AVR (16-bit int, simavr)
+and a Cortex-M4 (QEMU); saturation under extreme weights; the 16-bit-int hazard a missing widening would be;
+the float and fixed-point trees side by side."""
+
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from codegen.emit import NameError_, c_name, generate
+from codegen.fixed import ONE, QuantisationError, new_state, quantise, reference_step
+from codegen.harness import TARGETS, available, build_and_run, reference_run
+from hevo.ctrnn import Layout
+from hevo.pipeline import Resolver
+from hevo.preprogrammed import FollowWall, PushButton, Turn
+from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Controller, Node, compile_program
+from hevo.tree import load_tree
+
+ROOT = Path(__file__).resolve().parents[1]
+STEPS = 10_000
+IN_CI = os.environ.get("CI") == "true"
+
+
+def need(target):
+    if not available(target):
+        if IN_CI:
+            pytest.fail(f"the {target} toolchain is missing (.ci/run installs it)")
+        pytest.skip(f"no {target} toolchain")
+
+
+def example_programs():
+    """Every shipped example tree whose selected results are there, as (name, program)."""
+    out = []
+    for name in ("tmaze-hybrid", "rescue", "monolithic", "cleaning"):
+        tree = load_tree(ROOT / "examples" / name / "tree.yaml")
+        res = Resolver(tree)
+        if all(res.status(n).state == "done" for n in tree.order()):
+            out.append((name, res.program()))
+    return out
+
+
+def synthetic(rng, extreme=False):
+    """A depth-2 tree with every kind of node: evolved primitives (one with the clean output), a locking
+    script, a linear reflex, an offline behaviour and two arbitrators."""
+
+    def genes(a, b, c):
+        n = Layout(a, b, c).genome_length
+        return rng.choice([-10.0, 10.0], n) if extreme else rng.normal(0, 3, n).clip(-10, 10)
+
+    ir = [0, 1, 2, 3]
+    inner = Node("inner", KIND_ARBITRATOR, ir + [4], 4, params=genes(5, 4, 3), children=[
+        Node("prim", KIND_PRIMITIVE, ir, 5, params=genes(4, 5, 2)),
+        Turn(behaviour="turn-left").node("tl"),
+        PushButton().node("push"),
+    ])  # fmt: skip
+    root = Node("root", KIND_ARBITRATOR, list(range(17)), 6, params=genes(17, 6, 3), children=[
+        inner, FollowWall().node("fw"), Node("cleaner", KIND_PRIMITIVE, list(range(12)), 3, n_out=3,
+                                             params=genes(12, 3, 3)),
+    ])  # fmt: skip
+    return compile_program(root)
+
+
+CASES = [("synthetic", lambda: synthetic(np.random.default_rng(1))),
+         ("extreme", lambda: synthetic(np.random.default_rng(2), extreme=True))] + [
+    (name, (lambda p=prog: p)) for name, prog in example_programs()
+]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory):
+    """Each case quantised, generated, and its Python reference hash over STEPS cycles."""
+    out = {}
+    for name, make in CASES:
+        fp = quantise(make())
+        d = tmp_path_factory.mktemp(f"gen-{name}")
+        generate(fp, name, d)
+        out[name] = (fp, d, f"hevo_{c_name(name)}".lower(), reference_run(fp, 2024, STEPS))
+    return out
+
+
+@pytest.mark.parametrize("target", TARGETS)
+@pytest.mark.parametrize("case", [c for c, _ in CASES])
+def test_generated_c_is_bit_exact_with_the_python_reference(generated, tmp_path, case, target):
+    need(target)
+    fp, d, prefix, ref = generated[case]
+    got = build_and_run(target, d, prefix, tmp_path, 2024, STEPS)
+    assert got.checkpoints == ref.checkpoints  # every 1000 cycles: the first divergence is located
+    assert got.hash == ref.hash
+    if target == "avr":
+        assert 0 < got.cycles_max < 147_000, "a control step within 10 ms of the e-puck1's 14.7 MIPS"
+
+
+def test_extreme_weights_saturate_the_state():
+    fp = quantise(synthetic(np.random.default_rng(2), extreme=True))
+    st = new_state(fp)
+    seen = set()
+    for t in range(300):
+        reference_step(fp, st, [ONE if (t // 7 + i) % 2 else 0 for i in range(17)])
+        seen.update(abs(v) for v in st.y)
+    assert 128 * ONE in seen  # the hidden state hit its bound (0.2 / tau = 2 cannot be proved bounded)
+
+
+def test_a_product_not_widened_is_caught_on_the_16_bit_target(generated, tmp_path):
+    need("avr")
+    fp, d, prefix, ref = generated["synthetic"]
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / f"{prefix}.h").write_text((d / f"{prefix}.h").read_text())
+    c = (d / f"{prefix}.c").read_text()
+    bad = c.replace("acc += (int32_t)RD16(PARAMS[p0 + i * a + j]) * (int32_t)x[RD16(LINKS[i0 + j])];",
+                    "acc += RD16(PARAMS[p0 + i * a + j]) * x[RD16(LINKS[i0 + j])];")  # fmt: skip
+    assert bad != c
+    (broken / f"{prefix}.c").write_text(bad)
+    assert build_and_run("host", broken, prefix, tmp_path / "h", 2024, 2000).hash == reference_run(fp, 2024, 2000).hash
+    assert build_and_run("avr", broken, prefix, tmp_path / "a", 2024, 2000).hash != reference_run(fp, 2024, 2000).hash
+
+
+def test_fixed_point_follows_the_float_tree():
+    prog = synthetic(np.random.default_rng(3))
+    fp = quantise(prog)
+    ctrl, st = Controller(prog), new_state(fp)
+    rng = np.random.default_rng(4)
+    errs, same = [], 0
+    x = np.zeros(17)
+    for t in range(400):
+        if t % 40 == 0:
+            x = rng.uniform(0, 1, 17)
+        w, leaf = ctrl.step(x)
+        lft, rgt, _, row = reference_step(fp, st, [int(round(v * ONE)) for v in x])
+        errs.append(max(abs(w[0] - lft / ONE), abs(w[1] - rgt / ONE)))
+        same += fp.names[row] == leaf
+    assert same >= 0.95 * 400
+    assert np.median(errs) < 0.01
+
+
+def test_quantisation_refuses_sums_that_could_overflow_and_names_that_are_keywords():
+    rng = np.random.default_rng(5)
+    big = Node("big", KIND_PRIMITIVE, list(range(17)), 20, params=np.full(Layout(17, 20, 2).genome_length, 10.0))
+    with pytest.raises(QuantisationError, match="more than int32"):
+        quantise(compile_program(big))
+    with pytest.raises(QuantisationError, match="under evolution"):
+        quantise(compile_program(Node("e", KIND_PRIMITIVE, [0], 2)))
+    with pytest.raises(NameError_, match="C keyword"):
+        c_name("while")
+    assert c_name("turn-left") == "turn_left" and re.match(r"^n_", c_name("2rooms"))
+    del rng
