@@ -25,10 +25,11 @@ from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFL
 from hevo.sim.world import SENSORS
 
 C_KEYWORDS = frozenset(
-    "auto break case char const continue default do double else enum extern float for goto if inline int long "
-    "register restrict return short signed sizeof static struct switch typedef union unsigned void volatile "
-    "while _Bool _Complex _Imaginary".split()
-)
+    ("auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else", "enum", "extern",
+     "float", "for", "goto", "if", "inline", "int", "long", "register", "restrict", "return", "short", "signed",
+     "sizeof", "static", "struct", "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "_Bool",
+     "_Complex", "_Imaginary")
+)  # fmt: skip
 
 
 class NameError_(ValueError):

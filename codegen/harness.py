@@ -121,9 +121,10 @@ def build_and_run(target: str, gen_dir: Path, prefix: str, work: Path, seed: int
         return _parse(text)
     if target == "cm4":
         elf = work / "equiv-cm4.elf"
+        startup = [str(HARNESS / "cm4.c"), str(HARNESS / "cm4_vectors.S"), "-T", str(HARNESS / "cm4.ld")]
         cc = _run(["arm-none-eabi-gcc", "-mcpu=cortex-m4", "-mthumb", "-Os", "-ffreestanding", "-nostdlib",
                    "-nostartfiles", "-fno-tree-loop-distribute-patterns", *CFLAGS, *defs, *map(str, src),
-                   str(HARNESS / "cm4.c"), str(HARNESS / "cm4_vectors.S"), "-T", str(HARNESS / "cm4.ld"), "-lgcc", "-o", str(elf)], 120)  # fmt: skip
+                   *startup, "-lgcc", "-o", str(elf)], 120)  # fmt: skip
         _check(cc, "arm-none-eabi-gcc")
         res = _run(["qemu-system-arm", "-M", "netduinoplus2", "-display", "none", "-monitor", "none", "-serial",
                     "none", "-chardev", "stdio,id=sh0", "-semihosting-config", "enable=on,target=native,chardev=sh0",
