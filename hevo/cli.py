@@ -230,6 +230,83 @@ def _evolve_node(config: str, over: dict, out: str | None) -> None:
     console.print(f"done in {time.perf_counter() - t_start:.1f} s; next: hevo posteval {out_dir}")
 
 
+EXIT_DOES_NOT_FIT = 3
+RAM_BUDGET = {"epuck1": 2048, "epuck2": 65536}  # bytes the controller may use beside the firmware
+
+
+@main.command()
+@click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
+@click.option("--target", default="epuck", help="what to generate for (epuck)")
+@click.option("--robot", default="epuck1", help="epuck1 (dsPIC, 8 KB RAM) or epuck2 (STM32F407)")
+@click.option("--out", type=click.Path(file_okay=False), help="output directory (default export/TREE)")
+@click.option("--ram-budget", type=int, help="controller RAM budget in bytes (default 2048 on the e-puck1)")
+@click.option("--no-cycles", is_flag=True, help="skip counting cycles per step under simavr")
+@click.option("--json", "as_json", is_flag=True, help="print the footprint report as one JSON object")
+def export(tree_file, target, robot, out, ram_budget, no_cycles, as_json) -> None:
+    """Generate fixed-point C for a trained tree and measure its footprint with the cross compilers.
+
+    Exits 3, and writes an off-board runner configuration instead, when the tree does not fit the RAM budget.
+    """
+    from codegen.emit import NameError_, c_name, generate
+    from codegen.fixed import QuantisationError, quantise
+    from codegen.footprint import measure
+    from codegen.harness import HarnessError
+    from hevo.pipeline import Resolver
+    from hevo.tree import load_tree
+
+    if target != "epuck":
+        _fail(f"--target {target}: expected epuck")
+    if robot not in RAM_BUDGET:
+        _fail(f"--robot {robot}: expected one of {', '.join(RAM_BUDGET)}")
+    budget = ram_budget if ram_budget is not None else RAM_BUDGET[robot]
+    if budget < 1:
+        _fail("--ram-budget must be a positive number of bytes")
+    try:
+        tree = load_tree(tree_file)
+        res = Resolver(tree)
+        not_done = [f"{s.name} ({s.state})" for s in (res.status(n) for n in tree.order()) if s.state != "done"]
+        if not_done:
+            raise ConfigError(
+                f"{tree_file}: cannot export before every node is trained: {', '.join(not_done)}; run hevo evolve"
+            )
+        jbot = {spec.ctrnn.jbot_compat for spec in tree.nodes.values() if hasattr(spec, "ctrnn")}
+        if len(jbot) > 1:
+            raise ConfigError(f"{tree_file}: nodes disagree on ctrnn.jbot_compat; the generated C has one setting")
+        fp = quantise(res.program())
+        out_dir = Path(out) if out else Path("export") / tree.name
+        prefix = f"hevo_{c_name(tree.name)}".lower()
+        paths = generate(fp, tree.name, out_dir, jbot=jbot.pop() if jbot else True, source=str(tree_file))
+        report = measure(fp, out_dir, prefix, robot, budget, cycles=not no_cycles)
+    except (ConfigError, QuantisationError, NameError_, HarnessError) as exc:
+        _fail(str(exc))
+    data = {"tree": tree.name, "target": target, "files": [p.name for p in paths], **report.to_json()}
+    (out_dir / "footprint.json").write_text(json.dumps(data, indent=1) + "\n")
+    if not report.fits:
+        offboard = {"tree": str(Path(tree_file).resolve()), "robot": robot, "protocol": "epuck1-binary"
+                    if robot == "epuck1" else "epuck2", "why": report.over}  # fmt: skip
+        (out_dir / "offboard.json").write_text(json.dumps(offboard, indent=1) + "\n")
+    if as_json:
+        click.echo(json.dumps(data))
+    else:
+        table = Table(title=f"{tree.name} on the {robot}: {out_dir}")
+        for col in ("node", "flash (B)", "RAM (B)"):
+            table.add_column(col)
+        for n in report.nodes:
+            table.add_row(n.node, str(n.flash_bytes), str(n.ram_bytes))
+        Console().print(table)
+        cyc = (
+            ""
+            if report.cycles_per_step is None
+            else (f"; {report.cycles_per_step} cycles per step on the AVR, {report.step_ms_on_epuck1} ms at 14.7 MIPS")
+        )
+        click.echo(f"RAM {report.ram_bytes} B (data {report.data_bytes}, bss {report.bss_bytes}, stack "
+                   f"{report.stack_bytes}) of {budget}; flash {report.flash_bytes} B{cyc}")  # fmt: skip
+    if not report.fits:
+        console.print(f"[bold red]does not fit:[/] {escape('; '.join(report.over))}; wrote {out_dir / 'offboard.json'} "
+                      f"for the off-board runner (hevo offboard)")  # fmt: skip
+        sys.exit(EXIT_DOES_NOT_FIT)
+
+
 @main.command()
 @click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="print the status as one JSON object")
