@@ -20,6 +20,7 @@ from codegen.fixed import (
     Y_SAT,
     FixedProgram,
 )
+from codegen.inputs import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, ir_inverse
 from hevo import __version__
 from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
 from hevo.sim.world import SENSORS
@@ -48,7 +49,9 @@ def c_name(name: str) -> str:
 
 def _env() -> jinja2.Environment:
     loader = jinja2.FunctionLoader(lambda n: resources.files("codegen").joinpath("templates", n).read_text())
-    return jinja2.Environment(loader=loader, undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
+    env = jinja2.Environment(loader=loader, undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
+    env.filters["add_l"] = lambda v: f"{v}L"  # int32 literals on 16-bit int targets
+    return env
 
 
 def generate(fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, source: str = "") -> list[Path]:
@@ -95,6 +98,10 @@ def generate(fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, sourc
         "n_istate": fp.n_istate,
         "max_hidden": max(1, int(fp.nodes[:, F_NHID].max())),
         "steps_per_command": STEPS_PER_COMMAND,
+        "ir": ir_inverse(),
+        "flash_threshold": FLASH_THRESHOLD,
+        "flash_latch": FLASH_LATCH,
+        "baseline_shift": BASELINE_SHIFT,
     }
     out.mkdir(parents=True, exist_ok=True)
     env = _env()

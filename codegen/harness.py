@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from codegen.fixed import FixedProgram, new_state, reference_step
+from codegen.inputs import FlashDetector, ir_input, ir_inverse
 from hevo.sim.world import SENSORS
 
 HARNESS = Path(__file__).resolve().parents[1] / "firmware" / "harness"
@@ -53,6 +54,8 @@ def reference_run(fp: FixedProgram, seed: int, steps: int, jbot: bool = True) ->
     rng = seed
     x, hold = [0] * n, [0] * n
     st = new_state(fp)
+    inv = ir_inverse()
+    flashes = [FlashDetector(), FlashDetector()]
     h = 2166136261
     cps = []
     for t in range(steps):
@@ -73,6 +76,15 @@ def reference_run(fp: FixedProgram, seed: int, steps: int, jbot: bool = True) ->
         l, r, c, leaf = reference_step(fp, st, x, jbot)
         for v in (l, r, c, leaf):
             h = _fnv(h, v)
+        rng = _xorshift(rng)
+        raw = rng % 4200
+        rng = _xorshift(rng)
+        amb0 = 3000 + rng % 1096
+        rng = _xorshift(rng)
+        amb1 = 3900 + rng % 100
+        h = _fnv(h, ir_input(inv, raw))
+        h = _fnv(h, flashes[0].step(amb0))
+        h = _fnv(h, flashes[1].step(amb1))
         if (t + 1) % 1000 == 0:
             cps.append((t + 1, h))
     return Run(cps, h, 0)
@@ -99,7 +111,8 @@ def build_and_run(target: str, gen_dir: Path, prefix: str, work: Path, seed: int
     src = [gen_dir / f"{prefix}.c", HARNESS / "equiv.c"]
     defs = [
         f'-DHEVO_H="{prefix}.h"', f"-DHEVO_INIT={prefix}_init", f"-DHEVO_STEP={prefix}_step",
-        f"-DHEVO_OFFLINE={prefix}_offline", f"-DHEVO_N={len(SENSORS)}", f"-I{gen_dir}",
+        f"-DHEVO_OFFLINE={prefix}_offline", f"-DHEVO_IR={prefix}_ir_input", f"-DHEVO_FLASH={prefix}_flash",
+        f"-DHEVO_N={len(SENSORS)}", f"-I{gen_dir}",
         f"-DHARNESS_SEED={seed}u", f"-DHARNESS_STEPS={steps}u",
     ]  # fmt: skip
     if target == "host":

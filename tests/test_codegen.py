@@ -146,3 +146,23 @@ def test_quantisation_refuses_sums_that_could_overflow_and_names_that_are_keywor
         c_name("while")
     assert c_name("turn-left") == "turn_left" and re.match(r"^n_", c_name("2rooms"))
     del rng
+
+
+def test_ir_input_inverts_the_table_as_the_simulator_does():
+    from codegen.inputs import ir_input, ir_inverse
+    from hevo.sim.tables import default_ir_table, raw_to_input
+
+    t, inv = default_ir_table(), ir_inverse()
+    err = max(abs(ir_input(inv, r) / ONE - raw_to_input(t.distances_cm, t.avg, float(r))) for r in range(4200))
+    assert err < 1e-3
+    assert ir_input(inv, 0) == 0 and ir_input(inv, 9) == 0 and ir_input(inv, 4095) == ONE
+
+
+def test_flash_detector_latches_fifteen_cycles_on_a_drop_below_the_baseline():
+    from codegen.inputs import FlashDetector
+
+    f = FlashDetector()
+    seq = [3950] * 20 + [3800] * 40 + [3950] * 20  # a flash: ambient readings drop (higher = darker)
+    out = [f.step(a) for a in seq]
+    assert out[:20] == [0] * 20 and out[20:35] == [ONE] * 15 and out[35] == 0
+    assert sum(v > 0 for v in out) == 15  # the baseline caught up while the light stayed on: no second flash

@@ -84,6 +84,13 @@ void harness(uint32_t seed, uint32_t steps)
         h = fnv(h, (uint16_t)out[1]);
         h = fnv(h, (uint16_t)out[2]);
         h = fnv(h, leaf);
+        {   /* the input side: one random calibrated IR reading and one ambient reading per side */
+            int16_t raw = (int16_t)(xorshift() % 4200u), amb0 = (int16_t)(3000u + xorshift() % 1096u);
+            int16_t amb1 = (int16_t)(3900u + xorshift() % 100u);
+            h = fnv(h, (uint16_t)HEVO_IR(raw));
+            h = fnv(h, (uint16_t)HEVO_FLASH(0, amb0));
+            h = fnv(h, (uint16_t)HEVO_FLASH(1, amb1));
+        }
         if ((t + 1u) % 1000u == 0u) {
             put_hex(t + 1u);
             putch(' ');
