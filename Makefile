@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint bench clean firmware
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -14,11 +14,21 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-# Evolve the hybrid T-maze controller (Fig. 6: an arbitrator over three preprogrammed primitives) at a small
-# scale, post-evaluate it and print its solve rate; the shipped, paper-scale result stays untouched.
+# The embedded path end to end on a small default: evolve the hybrid T-maze controller (Fig. 6: an arbitrator
+# over three preprogrammed primitives) at a small scale, export it as fixed-point C with its footprint, build the
+# firmware targets, and check the C bit for bit against the Python reference on host, AVR and Cortex-M4.
+# The shipped, paper-scale result (examples/tmaze-hybrid/trained) stays untouched.
 demo: $(STAMP)
 	$(BIN)/hevo evolve examples/tmaze-hybrid/tree.yaml --runs 2 --generations 15 --population 50 --samples 20 \
 		--results runs/demo/trained --work runs/demo/work
+	$(BIN)/hevo export --target epuck examples/tmaze-hybrid/tree.yaml --runs 2 --generations 15 --population 50 \
+		--samples 20 --results runs/demo/trained --out runs/demo/export --verify 10000
+	$(MAKE) -C firmware GEN=$(CURDIR)/runs/demo/export BUILD=$(CURDIR)/runs/demo/firmware
+
+# Export the shipped hybrid T-maze controller and build every firmware target from it.
+firmware: $(STAMP)
+	$(BIN)/hevo export --target epuck examples/tmaze-hybrid/tree.yaml --out export/tmaze-hybrid
+	$(MAKE) -C firmware GEN=$(CURDIR)/export/tmaze-hybrid BUILD=$(CURDIR)/export/tmaze-hybrid/build
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -32,4 +42,4 @@ bench: $(STAMP)
 	$(BIN)/python tools/bench_tree.py
 
 clean:
-	rm -rf $(VENV) runs
+	rm -rf $(VENV) runs export

@@ -55,7 +55,8 @@ def _env() -> jinja2.Environment:
 
 
 def generate(fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, source: str = "") -> list[Path]:
-    """Write PREFIX.h and PREFIX.c (PREFIX = hevo_TREE) into `out`; return their paths."""
+    """Write PREFIX.h, PREFIX.c (PREFIX = hevo_TREE) and controller.h (the firmware's generic names) into
+    `out`; return their paths."""
     prefix = f"hevo_{c_name(tree)}".lower()
     node_defs, seen = [], set()
     for row, path in enumerate(fp.names):
@@ -106,8 +107,8 @@ def generate(fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, sourc
     out.mkdir(parents=True, exist_ok=True)
     env = _env()
     paths = []
-    for tpl, suffix in (("tree.h.j2", ".h"), ("tree.c.j2", ".c")):
-        p = out / f"{prefix}{suffix}"
+    for tpl, name in (("tree.h.j2", f"{prefix}.h"), ("tree.c.j2", f"{prefix}.c"), ("controller.h.j2", "controller.h")):
+        p = out / name
         p.write_text(env.get_template(tpl).render(**ctx))
         paths.append(p)
     return paths

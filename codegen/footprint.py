@@ -93,6 +93,7 @@ def worst_stack(su_text: str, prefix: str) -> int:
 def measure(
     fp: FixedProgram, gen_dir: Path, prefix: str, robot: str, ram_budget: int, cycles: bool = True
 ) -> Footprint:
+    gen_dir = gen_dir.resolve()
     tool = COMPILERS[robot][0]
     if not available("avr" if robot == "epuck1" else "cm4"):
         raise HarnessError(f"measuring the {robot} footprint needs {tool} (apt-get install gcc-avr avr-libc simavr "

@@ -107,6 +107,7 @@ def _run(cmd: list[str], timeout: float, **kw) -> subprocess.CompletedProcess:
 
 def build_and_run(target: str, gen_dir: Path, prefix: str, work: Path, seed: int, steps: int) -> Run:
     """Compile the generated tree with the harness for `target`, run it, parse its output."""
+    gen_dir, work = gen_dir.resolve(), work.resolve()
     work.mkdir(parents=True, exist_ok=True)
     src = [gen_dir / f"{prefix}.c", HARNESS / "equiv.c"]
     defs = [

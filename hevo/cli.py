@@ -231,6 +231,29 @@ def _evolve_node(config: str, over: dict, out: str | None) -> None:
 
 
 EXIT_DOES_NOT_FIT = 3
+
+
+def _verify(fp, out_dir: Path, prefix: str, steps: int) -> dict:
+    """The generated C on every target there is a toolchain for, against the Python reference."""
+    from codegen.harness import TARGETS, HarnessError, available, build_and_run, reference_run
+
+    ref = reference_run(fp, 1, steps)
+    got = {}
+    for target in TARGETS:
+        if not available(target):
+            got[target] = "no toolchain"
+            continue
+        try:
+            run = build_and_run(target, out_dir, prefix, out_dir / f".verify-{target}", 1, steps)
+        except HarnessError as exc:
+            _fail(f"verification on {target}: {exc}")
+        got[target] = "bit-exact" if run.hash == ref.hash and run.checkpoints == ref.checkpoints else "DIFFERS"
+        console.print(f"{target}: {steps} control cycles, {got[target]}")
+    if "DIFFERS" in got.values():
+        _fail(f"the generated C differs from the Python fixed-point reference: {got}")
+    return got
+
+
 RAM_BUDGET = {"epuck1": 2048, "epuck2": 65536}  # bytes the controller may use beside the firmware
 
 
@@ -241,8 +264,18 @@ RAM_BUDGET = {"epuck1": 2048, "epuck2": 65536}  # bytes the controller may use b
 @click.option("--out", type=click.Path(file_okay=False), help="output directory (default export/TREE)")
 @click.option("--ram-budget", type=int, help="controller RAM budget in bytes (default 2048 on the e-puck1)")
 @click.option("--no-cycles", is_flag=True, help="skip counting cycles per step under simavr")
+@click.option("--results", type=click.Path(file_okay=False), help="selected results here (default: the tree's)")
+@click.option("--verify", type=int, metavar="STEPS", help="check the C bit for bit on host, AVR and Cortex-M4")
+@click.option("--runs", type=int, help="the overrides the tree was evolved with (hevo evolve --runs ...)")
+@click.option("--generations", type=int)
+@click.option("--population", type=int)
+@click.option("--samples", type=int)
+@click.option("--seed", type=int)
 @click.option("--json", "as_json", is_flag=True, help="print the footprint report as one JSON object")
-def export(tree_file, target, robot, out, ram_budget, no_cycles, as_json) -> None:
+def export(
+    tree_file, target, robot, out, ram_budget, no_cycles, results, verify, runs, generations, population, samples,
+    seed, as_json,
+) -> None:  # fmt: skip
     """Generate fixed-point C for a trained tree and measure its footprint with the cross compilers.
 
     Exits 3, and writes an off-board runner configuration instead, when the tree does not fit the RAM budget.
@@ -262,7 +295,14 @@ def export(tree_file, target, robot, out, ram_budget, no_cycles, as_json) -> Non
     if budget < 1:
         _fail("--ram-budget must be a positive number of bytes")
     try:
-        tree = load_tree(tree_file)
+        from hevo.pipeline import with_overrides
+
+        over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
+        tree = with_overrides(load_tree(tree_file), **over)
+        if results:
+            from dataclasses import replace
+
+            tree = replace(tree, results_dir=Path(results))
         res = Resolver(tree)
         not_done = [f"{s.name} ({s.state})" for s in (res.status(n) for n in tree.order()) if s.state != "done"]
         if not_done:
@@ -280,6 +320,8 @@ def export(tree_file, target, robot, out, ram_budget, no_cycles, as_json) -> Non
     except (ConfigError, QuantisationError, NameError_, HarnessError) as exc:
         _fail(str(exc))
     data = {"tree": tree.name, "target": target, "files": [p.name for p in paths], **report.to_json()}
+    if verify:
+        data["verified"] = _verify(fp, out_dir, prefix, verify)
     (out_dir / "footprint.json").write_text(json.dumps(data, indent=1) + "\n")
     if not report.fits:
         offboard = {"tree": str(Path(tree_file).resolve()), "robot": robot, "protocol": "epuck1-binary"

@@ -1,0 +1,4 @@
+#ifndef HAL_H
+#define HAL_H
+void halInit(void);
+#endif
