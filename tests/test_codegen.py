@@ -166,3 +166,43 @@ def test_flash_detector_latches_fifteen_cycles_on_a_drop_below_the_baseline():
     out = [f.step(a) for a in seq]
     assert out[:20] == [0] * 20 and out[20:35] == [ONE] * 15 and out[35] == 0
     assert sum(v > 0 for v in out) == 15  # the baseline caught up while the light stayed on: no second flash
+
+
+def test_the_compiled_fixed_point_controller_is_the_reference():
+    from codegen.fixed_nb import arrays, fixed_reset, fixed_step
+
+    for seed, extreme in ((1, False), (2, True)):
+        fp = quantise(synthetic(np.random.default_rng(seed), extreme=extreme))
+        nodes, links, prm, rates, lut = arrays(fp)
+        y, z = np.zeros(fp.n_hidden, np.int64), np.zeros(fp.n_hidden, np.int64)
+        o, ist = np.zeros(fp.n_out, np.int64), np.zeros(fp.n_istate, np.int64)
+        ny, out = np.zeros(64, np.int64), np.zeros(3, np.int64)
+        fixed_reset(nodes, prm, lut, y, z, o, ist)
+        st = new_state(fp)
+        rng = np.random.default_rng(0)
+        for _ in range(2000):
+            x = rng.integers(0, ONE + 1, 17)
+            want = reference_step(fp, st, [int(v) for v in x])
+            leaf = fixed_step(nodes, links, prm, rates, lut, x.astype(np.int64), y, z, o, ist, ny, out, True)
+            assert (int(out[0]), int(out[1]), int(out[2]), int(leaf)) == want
+
+
+@pytest.mark.parametrize("case", [name for name, _ in example_programs()])
+def test_fixed_point_tree_solves_as_the_float_tree_in_the_simulator(case):
+    """Within 2 percentage points over >= 500 post-evaluation samples of the root's task."""
+    from hevo.evaluate import Subject, posteval_samples
+    from hevo.sim.kernel import simulate
+
+    tree = load_tree(ROOT / "examples" / case / "tree.yaml")
+    prog = Resolver(tree).program()
+    spec = tree.nodes[tree.root]
+    subject = Subject(spec, spec.make_task(), prog)
+    per_config = -(-500 // len(subject.task.posteval_configs))
+    batch = posteval_samples(subject, per_config)
+    rates, fits = [], []
+    for fixed in (None, quantise(prog)):
+        out, _ = simulate(np.zeros((1, 0)), batch, program=prog, steps=spec.max_steps, params=subject.task.sim_params(),
+                          fixed=fixed)  # fmt: skip
+        rates.append(subject.task.solved(out).mean())
+        fits.append(subject.task.fitness(out, batch, spec.max_steps).mean())
+    assert abs(rates[0] - rates[1]) <= 0.02, (rates, fits)

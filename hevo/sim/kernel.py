@@ -14,6 +14,9 @@ from dataclasses import astuple, dataclass
 import numba as nb
 import numpy as np
 
+from codegen.fixed import FixedProgram
+from codegen.fixed_nb import arrays as fixed_arrays
+from codegen.fixed_nb import fixed_reset, fixed_step
 from hevo.program import (
     K_ISTATE,
     K_KIND,
@@ -266,12 +269,14 @@ def run_kernel(
     start, waypoints, region_geom, region_shape, region_outside, region_start, region_labels, n_phases,
     phase_on_near, lights, light_start, teammate, ir_rows, ir_offsets, seeds,
     rect_door, areas, dust_events, buttons, goal_radius, goal_on_doors,
+    fixed, fnodes, flinks, fparams, frates, flut, f_nh, f_no,
     dist_cm, avg, ref, std, p,
     out_steps, out_status, out_final, out_min, out_coll, out_phase, ph_steps, ph_min, ph_valid, ph_invalid,
     out_clean, out_cross, out_doors, traj, sens_log, leaf_log,
 ):  # fmt: skip
     """Run every episode e = (genome ep_genome[e], sample ep_sample[e]) to its end, the controller being the
-    compiled program (`hevo.program`) with the genome written at `evo_off`.
+    compiled program (`hevo.program`) with the genome written at `evo_off` — or, when `fixed`, its quantised
+    twin (codegen.fixed_nb) fed the sensor values in Q12.
 
     `traj` (E_rec, steps, 3), `sens_log` (E_rec, steps, N_SENSORS) and `leaf_log` (E_rec, steps: the active
     primitive's row) record the first E_rec episodes.
@@ -326,6 +331,15 @@ def run_kernel(
         ir = np.empty(4)
         near_buf = np.empty(max_cand, dtype=np.int64)
         program_reset(nodes, prm, fs, ist)
+        fy = np.zeros(f_nh, dtype=np.int64)
+        fz = np.zeros(f_nh, dtype=np.int64)
+        fo = np.zeros(f_no, dtype=np.int64)
+        fist = np.zeros(n_istate, dtype=np.int64)
+        fny = np.zeros(64, dtype=np.int64)
+        fout = np.zeros(3, dtype=np.int64)
+        xq = np.zeros(N_SENSORS, dtype=np.int64)
+        if fixed:
+            fixed_reset(fnodes, fparams, flut, fy, fz, fo, fist)
 
         l0 = light_start[s]
         n_l = light_start[s + 1] - l0
@@ -455,12 +469,21 @@ def run_kernel(
                 for k in range(N_SENSORS):
                     sens_log[e, t, k] = sv[k]
             # --- controller ---
-            leaf = program_step(nodes, links, prm, fs, ist, sv, x_in, wheels, jbot)
+            if fixed:
+                for k in range(N_SENSORS):
+                    xq[k] = np.int64(np.floor(sv[k] * 4096.0 + 0.5))
+                leaf = fixed_step(fnodes, flinks, fparams, frates, flut, xq, fy, fz, fo, fist, fny, fout, jbot)
+                for k in range(3):
+                    wheels[k] = fout[k] / 4096.0
+                chosen = fist[root_slot]
+            else:
+                leaf = program_step(nodes, links, prm, fs, ist, sv, x_in, wheels, jbot)
+                chosen = ist[root_slot]
             if e < n_rec and t < leaf_log.shape[1]:
                 leaf_log[e, t] = leaf
             ph_steps[e, phase] += 1
             if root_arb:
-                if (valid[phase] >> ist[root_slot]) & 1:
+                if (valid[phase] >> chosen) & 1:
                     ph_valid[e, phase] += 1
                 else:
                     ph_invalid[e, phase] += 1
@@ -611,10 +634,11 @@ def simulate(
     valid: np.ndarray | None = None,
     pairs: tuple[np.ndarray, np.ndarray] | None = None,
     record: int = 0,
+    fixed: FixedProgram | None = None,
 ) -> tuple[Outcomes, Recording | None]:
     """Evaluate every genome (written into the program's evolving node) on every sample, or on the given
     (genome, sample) pairs.  `valid[phase]` is the bit mask of the root arbitrator's children that are valid in
-    that phase (derived fitness).
+    that phase (derived fitness).  With `fixed` (the quantised `program`), the fixed-point controller runs.
 
     Returns per-episode outcomes in genome-major order (episode = g * S + s) for the full cross product.
     """
@@ -654,6 +678,14 @@ def simulate(
     sens = np.zeros((n_rec, t_rec, N_SENSORS))
     leaves = np.full((n_rec, t_rec), -1, dtype=np.int64)
     prog = program
+    if fixed is not None:
+        if fixed.nodes.shape[0] != prog.size:
+            raise ValueError("the fixed-point program is not the quantised twin of `program`")
+        farr = fixed_arrays(fixed)
+        f_nh, f_no = max(fixed.n_hidden, 1), max(fixed.n_out, 1)
+    else:
+        farr = (np.zeros((1, 13), np.int64), *(np.zeros(1, np.int64) for _ in range(4)))
+        f_nh = f_no = 1
     run_kernel(
         prog.nodes, prog.links, prog.params, prog.evolve_offset, prog.evolve_length, prog.n_fstate,
         prog.n_istate, max_inputs(prog), vmask,
@@ -664,6 +696,7 @@ def simulate(
         batch.lights, batch.light_start, batch.teammate,
         batch.ir_rows, batch.ir_offsets, batch.seeds,
         batch.rect_door, batch.areas, batch.dust_events, batch.buttons, batch.goal_radius, batch.goal_on_doors,
+        fixed is not None, *farr, f_nh, f_no,
         tab.distances_cm, tab.avg, tab.ref, tab.std, params.to_array(),
         out.steps, out.status, out.final_dist, out.min_dist, out.collisions, out.phase, out.phase_steps,
         out.phase_min_dist, out.phase_valid, out.phase_invalid, out.cleaned, out.crossings, out.doors_opened,

@@ -1,0 +1,195 @@
+"""The fixed-point controller compiled with numba, so the batched simulator can run it (fixed vs float).
+
+The same integer operations as codegen/fixed.py's reference (a test checks the two agree bit for bit), on
+int64 arrays: `fixed_reset` and `fixed_step`, called by hevo.sim.kernel when it is given a quantised program.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from codegen.fixed import (
+    F_CHILD,
+    F_END,
+    F_HOFF,
+    F_IN,
+    F_ISTATE,
+    F_KIND,
+    F_LOCKING,
+    F_NHID,
+    F_NIN,
+    F_NOUT,
+    F_OOFF,
+    F_PARAM,
+    F_PP,
+    LUT_MIN,
+    LUT_SHIFT,
+    LUT_SIZE,
+    ONE,
+    Q_RATE,
+    Q_W,
+    Q_X,
+    Y_SAT,
+    FixedProgram,
+)
+from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
+
+_OPTS = dict(cache=True, error_model="numpy")
+
+
+@nb.njit(**_OPTS)
+def _rsr(v, s):
+    return (v + (np.int64(1) << (s - 1))) >> s
+
+
+@nb.njit(**_OPTS)
+def _sat(v, lo, hi):
+    return lo if v < lo else (hi if v > hi else v)
+
+
+@nb.njit(**_OPTS)
+def _sigma(lut, u):
+    v = _sat(u - LUT_MIN, 0, (LUT_SIZE - 1) << LUT_SHIFT)
+    i = v >> LUT_SHIFT
+    if i >= LUT_SIZE - 1:
+        return lut[LUT_SIZE - 1]
+    frac = v & ((1 << LUT_SHIFT) - 1)
+    lo = lut[i]
+    return lo + _rsr((lut[i + 1] - lo) * frac, LUT_SHIFT)
+
+
+@nb.njit(**_OPTS)
+def _reset_node(nodes, prm, lut, n, y, z, o, ist):
+    if nodes[n, F_KIND] == KIND_PREPROGRAMMED:
+        ist[nodes[n, F_ISTATE]] = 0
+        ist[nodes[n, F_ISTATE] + 1] = 0
+        return
+    a, b, c = nodes[n, F_NIN], nodes[n, F_NHID], nodes[n, F_NOUT]
+    p0, h0, o0 = nodes[n, F_PARAM], nodes[n, F_HOFF], nodes[n, F_OOFF]
+    for i in range(b):
+        y[h0 + i] = 0
+        z[h0 + i] = _sigma(lut, prm[p0 + a * b + b * b + i] << (Q_X - Q_W))
+    for k in range(c):
+        o[o0 + k] = 0
+    if nodes[n, F_KIND] == KIND_ARBITRATOR:
+        ist[nodes[n, F_ISTATE]] = -1
+
+
+@nb.njit(**_OPTS)
+def _reset_subtree(nodes, prm, lut, n, y, z, o, ist):
+    for m in range(n, nodes[n, F_END]):
+        _reset_node(nodes, prm, lut, m, y, z, o, ist)
+
+
+@nb.njit(**_OPTS)
+def fixed_reset(nodes, prm, lut, y, z, o, ist):
+    _reset_subtree(nodes, prm, lut, 0, y, z, o, ist)
+    ist[0] = -1
+
+
+@nb.njit(**_OPTS)
+def _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, ny, jbot):
+    a, b, c = nodes[n, F_NIN], nodes[n, F_NHID], nodes[n, F_NOUT]
+    p0, h0, o0, i0 = nodes[n, F_PARAM], nodes[n, F_HOFF], nodes[n, F_OOFF], nodes[n, F_IN]
+    for i in range(b):
+        acc = np.int64(0)
+        for j in range(a):
+            acc += prm[p0 + i * a + j] * x[links[i0 + j]]
+        for j in range(b):
+            acc += prm[p0 + a * b + i * b + j] * z[h0 + j]
+        delta = _rsr(acc, Q_W) - y[h0 + i]
+        ny[i] = _sat(y[h0 + i] + _rsr(rates[h0 + i] * delta, Q_RATE), -Y_SAT, Y_SAT)
+    hb = p0 + a * b + b * b
+    for i in range(b):
+        y[h0 + i] = ny[i]
+        z[h0 + i] = _sigma(lut, ny[i] + (prm[hb + i] << (Q_X - Q_W)))
+    wo = hb + b
+    bo = wo + c * b
+    for k in range(c):
+        acc = prm[bo + k] << Q_X
+        if jbot:
+            acc += o[o0 + k] << Q_W
+        for j in range(b):
+            acc += prm[wo + k * b + j] * z[h0 + j]
+        o[o0 + k] = _sigma(lut, _rsr(acc, Q_W))
+
+
+@nb.njit(**_OPTS)
+def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, ist, ny, out, jbot):
+    """One control cycle from Q12 inputs `x`: writes (left, right, clean) in Q12 to `out`, returns the leaf row."""
+    locked = ist[0] >= 0
+    n = 0
+    while True:
+        kind = nodes[n, F_KIND]
+        if kind == KIND_ARBITRATOR:
+            c = nodes[n, F_NOUT]
+            o0 = nodes[n, F_OOFF]
+            slot = nodes[n, F_ISTATE]
+            if locked:
+                choice = ist[slot]
+            else:
+                choice = 0
+                best = o[o0]
+                for i in range(1, c):
+                    if o[o0 + i] > best:
+                        best = o[o0 + i]
+                        choice = i
+            _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, ny, jbot)
+            child = links[nodes[n, F_CHILD] + choice]
+            if choice != ist[slot]:
+                _reset_subtree(nodes, prm, lut, child, y, z, o, ist)
+                ist[slot] = choice
+            n = child
+        elif kind == KIND_PREPROGRAMMED:
+            p0 = nodes[n, F_PARAM]
+            out[2] = 0
+            pp = nodes[n, F_PP]
+            if pp == PP_LINEAR:
+                a, i0 = nodes[n, F_NIN], nodes[n, F_IN]
+                acc_l = prm[p0] << Q_X
+                acc_r = prm[p0 + 1] << Q_X
+                for j in range(a):
+                    v = x[links[i0 + j]]
+                    acc_l += prm[p0 + 2 + j] * v
+                    acc_r += prm[p0 + 2 + a + j] * v
+                out[0] = _sat(_rsr(acc_l, Q_W), 0, ONE)
+                out[1] = _sat(_rsr(acc_r, Q_W), 0, ONE)
+            elif pp == PP_OFFLINE:
+                out[0] = ONE // 2
+                out[1] = ONE // 2
+            else:
+                s = nodes[n, F_ISTATE]
+                seg = ist[s]
+                q = p0 + 1 + 3 * seg
+                out[0] = prm[q]
+                out[1] = prm[q + 1]
+                if nodes[n, F_LOCKING] != 0:
+                    ist[0] = n
+                ist[s + 1] += 1
+                if ist[s + 1] >= prm[q + 2]:
+                    ist[s] = seg + 1
+                    ist[s + 1] = 0
+                    if ist[s] >= prm[p0]:
+                        ist[s] = 0
+                        if ist[0] == n:
+                            ist[0] = -1
+            return n
+        else:
+            _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, ny, jbot)
+            o0 = nodes[n, F_OOFF]
+            out[0] = o[o0]
+            out[1] = o[o0 + 1]
+            out[2] = o[o0 + 2] if nodes[n, F_NOUT] > 2 else 0
+            return n
+
+
+def arrays(fp: FixedProgram) -> tuple[np.ndarray, ...]:
+    """The program's tables as the int64 arrays the kernels take."""
+    return (
+        np.ascontiguousarray(fp.nodes, dtype=np.int64),
+        np.ascontiguousarray(fp.links, dtype=np.int64),
+        np.ascontiguousarray(fp.params, dtype=np.int64),
+        np.ascontiguousarray(fp.rates, dtype=np.int64),
+        np.ascontiguousarray(fp.lut, dtype=np.int64),
+    )
