@@ -9,6 +9,8 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from codegen.fixed import FixedProgram, new_state, reference_step
 from codegen.inputs import FlashDetector, ir_input, ir_inverse
 from hevo.sim.world import SENSORS
@@ -48,31 +50,58 @@ def _fnv(h: int, v: int) -> int:
     return ((h ^ (v >> 8)) * 16777619) & M32
 
 
-def reference_run(fp: FixedProgram, seed: int, steps: int, jbot: bool = True) -> Run:
-    """What equiv.c prints, computed with codegen.fixed.reference_step."""
+def write_trace(trace: np.ndarray, out: Path) -> Path:
+    """A recorded input trace (T x sensors, Q12) as trace.h for HARNESS_TRACE builds (in flash on the AVR)."""
+    rows = ",\n".join("    {" + ", ".join(str(int(v)) for v in row) + "}" for row in trace)
+    out.mkdir(parents=True, exist_ok=True)
+    p = out / "trace.h"
+    p.write_text(
+        "/* Q12 sensor inputs recorded from simulated episodes (codegen/harness.py). */\n"
+        "#ifdef __AVR__\n#include <avr/pgmspace.h>\n#define TRACE_CONST const PROGMEM\n"
+        "#define TRACE_READ(a) ((int16_t)pgm_read_word(&(a)))\n#else\n#define TRACE_CONST const\n"
+        "#define TRACE_READ(a) (a)\n#endif\n"
+        f"#define TRACE_STEPS {len(trace)}u\n"
+        f"static TRACE_CONST int16_t TRACE[{len(trace)}][{trace.shape[1]}] = {{\n{rows}\n}};\n"
+    )
+    return p
+
+
+def input_stream(seed: int, steps: int, trace: np.ndarray | None = None):
+    """The harness's network inputs, cycle by cycle, and the generator state after each draw of them."""
     n = len(SENSORS)
     rng = seed
     x, hold = [0] * n, [0] * n
+    for t in range(steps):
+        if trace is not None:
+            x = [int(v) for v in trace[t % len(trace)]]
+        else:
+            for i in range(n):
+                if hold[i] == 0:
+                    rng = _xorshift(rng)
+                    mode = rng & 3
+                    if mode == 0:
+                        x[i] = 0
+                    elif mode == 1:
+                        x[i] = 4096
+                    else:
+                        rng = _xorshift(rng)
+                        x[i] = rng % 4097
+                    rng = _xorshift(rng)
+                    hold[i] = 1 + (rng & 31)
+                hold[i] -= 1
+        rng = yield list(x), rng
+
+
+def reference_run(fp: FixedProgram, seed: int, steps: int, jbot: bool = True, trace: np.ndarray | None = None) -> Run:
+    """What equiv.c prints, computed with codegen.fixed.reference_step (inputs from `trace` when given)."""
     st = new_state(fp)
     inv = ir_inverse()
     flashes = [FlashDetector(), FlashDetector()]
     h = 2166136261
     cps = []
+    stream = input_stream(seed, steps, trace)
+    x, rng = next(stream)
     for t in range(steps):
-        for i in range(n):
-            if hold[i] == 0:
-                rng = _xorshift(rng)
-                mode = rng & 3
-                if mode == 0:
-                    x[i] = 0
-                elif mode == 1:
-                    x[i] = 4096
-                else:
-                    rng = _xorshift(rng)
-                    x[i] = rng % 4097
-                rng = _xorshift(rng)
-                hold[i] = 1 + (rng & 31)
-            hold[i] -= 1
         l, r, c, leaf = reference_step(fp, st, x, jbot)
         for v in (l, r, c, leaf):
             h = _fnv(h, v)
@@ -87,7 +116,28 @@ def reference_run(fp: FixedProgram, seed: int, steps: int, jbot: bool = True) ->
         h = _fnv(h, flashes[1].step(amb1))
         if (t + 1) % 1000 == 0:
             cps.append((t + 1, h))
+        if t + 1 < steps:
+            x, rng = stream.send(rng)
     return Run(cps, h, 0)
+
+
+def worst_output_error(prog, fp: FixedProgram, steps: int = 2000, jbot: bool = True) -> dict:
+    """Fixed against float on the harness's input stream: the worst and the median wheel-command error (in
+    units of a full command) and how often both executors had the same primitive active."""
+    from hevo.program import Controller
+
+    ctrl, st = Controller(prog, jbot_compat=jbot), new_state(fp)
+    errs, same = [], 0
+    stream = input_stream(1, steps)
+    x, rng = next(stream)
+    for t in range(steps):
+        w, leaf = ctrl.step(np.array(x, dtype=np.float64) / 4096.0)
+        lft, rgt, _, row = reference_step(fp, st, x, jbot)
+        errs.append(max(abs(w[0] - lft / 4096.0), abs(w[1] - rgt / 4096.0)))
+        same += fp.names[row] == leaf
+        if t + 1 < steps:
+            x, rng = stream.send(rng)
+    return {"steps": steps, "worst": float(max(errs)), "median": float(np.median(errs)), "same_primitive": same / steps}
 
 
 def _parse(text: str) -> Run:
@@ -105,7 +155,9 @@ def _run(cmd: list[str], timeout: float, **kw) -> subprocess.CompletedProcess:
         raise HarnessError(f"{cmd[0]} timed out after {timeout} s") from None
 
 
-def build_and_run(target: str, gen_dir: Path, prefix: str, work: Path, seed: int, steps: int) -> Run:
+def build_and_run(
+    target: str, gen_dir: Path, prefix: str, work: Path, seed: int, steps: int, trace: np.ndarray | None = None
+) -> Run:
     """Compile the generated tree with the harness for `target`, run it, parse its output."""
     gen_dir, work = gen_dir.resolve(), work.resolve()
     work.mkdir(parents=True, exist_ok=True)
@@ -116,6 +168,9 @@ def build_and_run(target: str, gen_dir: Path, prefix: str, work: Path, seed: int
         f"-DHEVO_N={len(SENSORS)}", f"-I{gen_dir}",
         f"-DHARNESS_SEED={seed}u", f"-DHARNESS_STEPS={steps}u",
     ]  # fmt: skip
+    if trace is not None:
+        write_trace(trace, work)
+        defs += ["-DHARNESS_TRACE", f"-I{work}"]
     if target == "host":
         exe = work / "equiv-host"
         cc = _run(["gcc", *CFLAGS, "-O2", *defs, *map(str, src), str(HARNESS / "host.c"), "-o", str(exe)], 120)

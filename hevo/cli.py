@@ -312,7 +312,8 @@ def export(
         jbot = {spec.ctrnn.jbot_compat for spec in tree.nodes.values() if hasattr(spec, "ctrnn")}
         if len(jbot) > 1:
             raise ConfigError(f"{tree_file}: nodes disagree on ctrnn.jbot_compat; the generated C has one setting")
-        fp = quantise(res.program())
+        prog = res.program()
+        fp = quantise(prog)
         out_dir = Path(out) if out else Path("export") / tree.name
         prefix = f"hevo_{c_name(tree.name)}".lower()
         paths = generate(fp, tree.name, out_dir, jbot=jbot.pop() if jbot else True, source=str(tree_file))
@@ -321,7 +322,13 @@ def export(
         _fail(str(exc))
     data = {"tree": tree.name, "target": target, "files": [p.name for p in paths], **report.to_json()}
     if verify:
+        from codegen.harness import worst_output_error
+
         data["verified"] = _verify(fp, out_dir, prefix, verify)
+        data["fixed_vs_float"] = worst_output_error(res.program(), fp, min(verify, 2000))
+        e = data["fixed_vs_float"]
+        console.print(f"fixed vs float over {e['steps']} cycles: worst wheel-command error {e['worst']:.4f}, median "
+                      f"{e['median']:.5f}, same primitive active {100 * e['same_primitive']:.1f} %")  # fmt: skip
     (out_dir / "footprint.json").write_text(json.dumps(data, indent=1) + "\n")
     if not report.fits:
         offboard = {"tree": str(Path(tree_file).resolve()), "robot": robot, "protocol": "epuck1-binary"

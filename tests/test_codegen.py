@@ -206,3 +206,42 @@ def test_fixed_point_tree_solves_as_the_float_tree_in_the_simulator(case):
         rates.append(subject.task.solved(out).mean())
         fits.append(subject.task.fitness(out, batch, spec.max_steps).mean())
     assert abs(rates[0] - rates[1]) <= 0.02, (rates, fits)
+
+
+def recorded_trace(prog, task_name: str, steps: int = 960) -> np.ndarray:
+    """Q12 sensor inputs of simulated episodes of `task_name` driven by the float program, end to end (960
+    cycles: one table under the AVR's 32 KB object limit; the harness loops over it)."""
+    from hevo.evaluate import keyed
+    from hevo.sim.kernel import simulate
+    from hevo.tasks import TASKS
+
+    task = TASKS[task_name]()
+    cfgs = task.posteval_configs
+    batch = task.samples([keyed(77, 9, k) for k in range(8)], [cfgs[k % len(cfgs)] for k in range(8)])
+    out, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=min(task.default_steps, 1000),
+                        params=task.sim_params(), record=8)  # fmt: skip
+    rows = np.concatenate([rec.sensors[e, : out.steps[e]] for e in range(8)])[:steps]
+    return np.floor(rows * ONE + 0.5).astype(np.int64)
+
+
+TRACE_CASES = [("synthetic", lambda: synthetic(np.random.default_rng(1)), "solve-maze")] + [
+    (name, (lambda p=prog: p), load_tree(ROOT / "examples" / name / "tree.yaml").nodes[
+        load_tree(ROOT / "examples" / name / "tree.yaml").root].task)
+    for name, prog in example_programs()
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("target", TARGETS)
+@pytest.mark.parametrize("case", [c for c, _, _ in TRACE_CASES])
+def test_traces_recorded_from_simulated_episodes_are_bit_exact(tmp_path, case, target):
+    need(target)
+    make, task = next((m, t) for c, m, t in TRACE_CASES if c == case)[0:2]
+    prog = make()
+    trace = recorded_trace(prog, task)
+    assert len(trace) == 960 and trace.max() > 0
+    fp = quantise(prog)
+    prefix = f"hevo_{c_name(case)}".lower()
+    generate(fp, case, tmp_path / "gen")
+    ref = reference_run(fp, 5, STEPS, trace=trace)  # the trace ten times over, the state carried on
+    got = build_and_run(target, tmp_path / "gen", prefix, tmp_path / "work", 5, STEPS, trace=trace)
+    assert got.hash == ref.hash and got.checkpoints == ref.checkpoints

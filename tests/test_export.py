@@ -73,3 +73,22 @@ def test_bad_export_inputs_are_clear_errors(tmp_path, trained):
                       (["--ram-budget", "0"], "--ram-budget must be")):  # fmt: skip
         r = run("export", trained, *args)
         assert r.exit_code == 2 and msg in r.output and "Traceback" not in r.output
+
+
+@pytest.mark.skipif(not (available("avr") and available("cm4")), reason="no cross toolchains")
+def test_make_firmware_builds_every_target_from_an_export(trained, tmp_path):
+    import subprocess
+
+    r = run("export", trained, "--out", tmp_path / "gen", "--no-cycles")
+    assert r.exit_code == 0, r.output
+    res = subprocess.run(["make", "-C", str(ROOT / "firmware"), f"GEN={tmp_path / 'gen'}", f"BUILD={tmp_path / 'b'}"],
+                         capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert res.returncode == 0, res.stdout + res.stderr
+    for f in ("equiv-host", "firmware-atmega2560.elf", "equiv-avr.elf", "firmware-epuck2-footprint.elf"):
+        assert (tmp_path / "b" / f).exists()
+    assert "both HALs compile against the documented library API" in res.stdout
+    assert "XC16= not given" in res.stdout
+    # without an export the firmware build says what to do
+    res = subprocess.run(["make", "-C", str(ROOT / "firmware"), f"GEN={tmp_path / 'none'}"], capture_output=True,
+                         text=True, timeout=60)  # fmt: skip
+    assert res.returncode != 0 and "run hevo export first" in res.stdout

@@ -1,6 +1,6 @@
 /* Equivalence harness: the generated tree fed a deterministic stream of Q12 inputs (xorshift32: values held
- * for 1-32 cycles, a quarter of them 0, a quarter 4096, the rest uniform), every output folded into an FNV-1a
- * hash.  codegen/harness.py computes the same stream and hash with the Python fixed-point reference.  The same
+ * for 1-32 cycles, a quarter of them 0, a quarter 4096, the rest uniform; or, with HARNESS_TRACE, a trace
+ * recorded from simulated episodes), every output folded into an FNV-1a hash.  codegen/harness.py computes the same stream and hash with the Python fixed-point reference.  The same
  * source runs on the host, on the AVR (16-bit int) and on a Cortex-M4; each target supplies putch() and
  * finish(), and may define CYCLES_BEGIN / CYCLES_END to count the cycles of one control step. */
 #include <stdint.h>
@@ -16,6 +16,10 @@ uint32_t cycles_end(void);
 #else
 #define CYCLES_BEGIN()
 #define CYCLES_END() 0u
+#endif
+
+#ifdef HARNESS_TRACE
+#include "trace.h" /* TRACE_STEPS rows of HEVO_N Q12 inputs recorded from simulated episodes */
 #endif
 
 static uint32_t rng;
@@ -67,12 +71,17 @@ void harness(uint32_t seed, uint32_t steps)
     for (t = 0; t < steps; t++) {
         uint32_t c;
         for (i = 0; i < HEVO_N; i++) {
+#ifdef HARNESS_TRACE
+            in[i] = TRACE_READ(TRACE[t % TRACE_STEPS][i]);
+            (void)hold;
+#else
             if (hold[i] == 0) {
                 uint32_t mode = xorshift() & 3u;
                 in[i] = mode == 0u ? 0 : (mode == 1u ? 4096 : (int16_t)(xorshift() % 4097u));
                 hold[i] = (uint8_t)(1u + (xorshift() & 31u));
             }
             hold[i]--;
+#endif
         }
         CYCLES_BEGIN();
         leaf = HEVO_STEP(in, out);
