@@ -356,6 +356,56 @@ def export(
         sys.exit(EXIT_DOES_NOT_FIT)
 
 
+EXIT_LINK_LOST = 4
+
+
+@main.command()
+@click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
+@click.option("--port", required=True, help="serial device or pyserial URL (/dev/rfcomm0, socket://host:port)")
+@click.option("--protocol", default="epuck1-binary", help="epuck1-ascii, epuck1-binary or epuck2")
+@click.option("--duration", type=float, default=60.0, help="seconds to run")
+@click.option("--period", type=float, default=0.1, help="control period in seconds (0.1 as in simulation)")
+@click.option("--log", "log_file", type=click.Path(dir_okay=False), help="one JSON line per cycle (docs/offboard.md)")
+@click.option("--near-key", is_flag=True, help="Enter toggles the near-robot input (no teammate sensor)")
+@click.option("--baud", type=int, default=115200)
+def offboard(tree_file, port, protocol, duration, period, log_file, near_key, baud) -> None:
+    """Drive an e-puck over its serial link with a trained tree, off board (motors stop on any exit)."""
+    from hevo.pipeline import Resolver
+    from hevo.robot.offboard import LinkLost, NearKey, run
+    from hevo.robot.protocol import PROTOCOLS, Link, ProtocolError
+    from hevo.tree import load_tree
+
+    if protocol not in PROTOCOLS:
+        _fail(f"--protocol {protocol}: expected one of {', '.join(PROTOCOLS)}")
+    if duration <= 0 or period <= 0:
+        _fail("--duration and --period must be positive")
+    try:
+        tree = load_tree(tree_file)
+        prog = Resolver(tree).program()
+    except ConfigError as exc:
+        _fail(str(exc))
+    jbot = all(getattr(spec, "ctrnn", None) is None or spec.ctrnn.jbot_compat for spec in tree.nodes.values())
+
+    def connect():
+        return Link(port, PROTOCOLS[protocol](), baudrate=baud)
+
+    try:
+        summary = run(prog, connect, duration_s=duration, period_s=period, log=Path(log_file) if log_file else None,
+                      near=NearKey() if near_key else (lambda: False), jbot_compat=jbot)  # fmt: skip
+    except ProtocolError as exc:
+        _fail(str(exc))
+    except LinkLost as exc:
+        console.print(f"[bold red]error:[/] {escape(str(exc))}; motors stopped where the link allowed")
+        sys.exit(EXIT_LINK_LOST)
+    except KeyboardInterrupt:
+        console.print("interrupted: motors stopped")
+        return
+    console.print(
+        f"{summary.cycles} cycles, {summary.overruns} overruns, {summary.reconnects} reconnects, p99 period jitter "
+        f"{summary.period_ms_p99_jitter:.2f} ms; motors stopped"
+    )
+
+
 @main.command()
 @click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="print the status as one JSON object")

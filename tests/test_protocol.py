@@ -5,6 +5,7 @@ import os
 import struct
 import threading
 import time
+import tty
 
 import pytest
 
@@ -47,6 +48,7 @@ def test_epuck2_packets():
 def robot_on_pty(reply_bytes: bytes, banner: bytes = b"\r\nWELCOME to the e-puck\r\n", silent: bool = False):
     """A pseudo-terminal with a minimal binary-protocol robot on its other end."""
     master, slave = os.openpty()
+    tty.setraw(slave)  # a serial line: no echo, no line discipline
     path = os.ttyname(slave)
     stop = threading.Event()
 
@@ -58,8 +60,8 @@ def robot_on_pty(reply_bytes: bytes, banner: bytes = b"\r\nWELCOME to the e-puck
                 buf += os.read(master, 64)
             except OSError:
                 return
-            while b"\x00" in buf:
-                _, buf = buf.split(b"\x00", 1)
+            while len(buf) >= 8:  # one binary cycle: BC ll lh rl rh B2 B1 00
+                buf = buf[8:]
                 if not silent:
                     os.write(master, reply_bytes)
 

@@ -1,0 +1,100 @@
+"""`hevo offboard` against a scripted robot on a real pseudo-terminal: the cycle, the log, the motors stopped on
+exit, a dropped link retried and then a clean, clear failure."""
+
+import json
+import os
+import struct
+import threading
+import time
+import tty
+from pathlib import Path
+
+from click.testing import CliRunner
+
+from hevo.cli import EXIT_LINK_LOST, main
+from hevo.robot.protocol import neg
+
+ROOT = Path(__file__).resolve().parents[1]
+HYBRID = ROOT / "examples" / "rescue" / "tree.yaml"  # a shipped, trained tree
+
+
+class FakeRobot:
+    """Answers the binary protocol with fixed readings and records the speeds it is sent."""
+
+    def __init__(self, drop_after: int | None = None):
+        self.master, slave = os.openpty()
+        tty.setraw(slave)  # a serial line: no echo, no line discipline
+        self.path = os.ttyname(slave)
+        self.speeds: list[tuple[int, int]] = []
+        self.drop_after = drop_after
+        threading.Thread(target=self.serve, daemon=True).start()
+
+    def serve(self):
+        os.write(self.master, b"\r\nWELCOME to the e-puck\r\n")
+        buf = b""
+        prox = [0, 0, 300, 0, 0, 300, 0, 0]  # walls on both sides, as in a corridor
+        ambient = [3950] * 8
+        while True:
+            try:
+                buf += os.read(self.master, 64)
+            except OSError:
+                return
+            while len(buf) >= 8:  # the runner's cycle: BC ll lh rl rh B2 B1 00
+                pkt, buf = buf[:8], buf[8:]
+                assert pkt[0] == neg("D") and pkt[5:] == bytes([neg("N"), neg("O"), 0])
+                self.speeds.append(struct.unpack("<hh", pkt[1:5]))
+                if self.drop_after is not None and len(self.speeds) > self.drop_after:
+                    continue  # the robot went silent
+                os.write(self.master, struct.pack("<16h", *prox, *ambient))
+
+
+def test_offboard_runs_logs_and_stops_the_motors(tmp_path):
+    robot = FakeRobot()
+    log = tmp_path / "run.jsonl"
+    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", robot.path, "--duration", "1.0", "--period",
+                                  "0.02", "--log", str(log)])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    time.sleep(0.1)
+    lines = [json.loads(x) for x in log.read_text().splitlines()]
+    assert 30 <= len(lines) <= 55
+    first = lines[0]
+    assert set(first) == {"cycle", "t", "prox", "ambient", "inputs", "active", "speeds", "overrun"}
+    assert first["active"].startswith("rescue/") and len(first["inputs"]) == 17
+    assert first["inputs"][1] > 0.4 and first["inputs"][2] > 0.4  # the lateral walls, through the inverted table
+    assert any(s != (0, 0) for s in robot.speeds), "the tree drove the wheels"
+    assert robot.speeds[-1] == (0, 0), "motors stopped on exit"
+    assert "motors stopped" in r.output
+
+
+def test_a_dropped_link_is_retried_then_ends_cleanly(tmp_path, monkeypatch):
+    import hevo.robot.offboard as off
+
+    monkeypatch.setattr(off, "BACKOFF_S", 0.01)
+    robot = FakeRobot(drop_after=5)
+    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", robot.path, "--duration", "30", "--period",
+                                  "0.02"])  # fmt: skip
+    assert r.exit_code == EXIT_LINK_LOST, r.output
+    assert "link lost" in r.output and "reconnections did not bring it back" in r.output
+    assert "Traceback" not in r.output
+    assert (0, 0) in robot.speeds[5:], "a stop was sent when the link failed"
+
+
+def test_offboard_bad_input():
+    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", "/dev/nonexistent"])
+    assert r.exit_code == 2 and "cannot open /dev/nonexistent" in r.output
+    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", "x", "--protocol", "morse"])
+    assert r.exit_code == 2 and "--protocol morse" in r.output
+
+
+def test_the_documented_log_line_has_the_logged_keys(tmp_path):
+    import re
+
+    doc = json.loads(re.search(r"```json\n(.*?)\n```", (ROOT / "docs" / "offboard.md").read_text(), re.S).group(1))
+    robot = FakeRobot()
+    log = tmp_path / "l.jsonl"
+    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", robot.path, "--duration", "0.2", "--period",
+                                  "0.02", "--log", str(log)])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    line = json.loads(log.read_text().splitlines()[0])
+    assert set(doc) == set(line)
+    assert line["prox"] == doc["prox"] and line["inputs"][:3] == doc["inputs"][:3]
