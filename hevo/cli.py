@@ -356,6 +356,36 @@ def export(
         sys.exit(EXIT_DOES_NOT_FIT)
 
 
+@main.command("virtual-epuck")
+@click.option("--env", "task", default="solve-maze", help="the task whose arena the robot is in")
+@click.option("--seed", type=int, default=0)
+@click.option("--config", type=int, default=0, help="the environment configuration (a light combination, ...)")
+@click.option("--drop-after", type=int, help="fault: drop the link after N control cycles")
+@click.option("--delay-ms", type=float, default=0.0, help="fault: delay every reply")
+@click.option("--corrupt-every", type=int, help="fault: corrupt every K-th reply")
+def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every) -> None:
+    """A virtual e-puck (pymunk) on a pseudo-terminal, answering the e-puck1 protocols (ASCII and binary).
+
+    Prints the terminal's path, serves until the runner disconnects, then prints the outcome as JSON.
+    """
+    from dataclasses import asdict
+
+    from hevo.robot.virtual import Server, VirtualEpuck
+    from hevo.tasks import TASKS
+
+    if task not in TASKS:
+        _fail(f"--env {task}: expected one of {', '.join(sorted(TASKS))}")
+    srv = Server(VirtualEpuck(task, seed, config, TASKS[task]().sim_params()), "auto", drop_after, delay_ms,
+                 corrupt_every)  # fmt: skip
+    click.echo(srv.path, nl=True)
+    sys.stdout.flush()
+    try:
+        out = srv.serve()
+    except KeyboardInterrupt:
+        out = srv.robot.out
+    click.echo(json.dumps(asdict(out)))
+
+
 EXIT_LINK_LOST = 4
 
 

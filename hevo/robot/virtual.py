@@ -1,0 +1,291 @@
+"""A virtual e-puck behind a real pseudo-terminal: the firmware's serial protocols answered by one robot in a
+pymunk world (rigid-body contacts: a second physics next to the batched simulator's push-out).
+
+The arena is one sample of a hevo task (the same walls, lights, start pose, region labels and sensor
+personality as the batched simulator); the sensor model is the same tables: per IR sensor 7 rays over 70 deg,
+0.14 m (pymunk segment queries, the first hit of each ray, ignored past 45 deg of incidence), each ray's reading
+from the sensor's reference row with its noise and gain, the mean of the 4 highest, reported as the calibrated
+raw value that the avg row maps back to that reading.  Ambient light: 3950 +- noise, 400 lower per unit of a
+light flash reading (the kernel's flash model: in band, in the cone, once per light).  Each speed command
+advances the world one control cycle (100 ms, in 10 sub-steps).  Without a command for 1 s the motors stop
+(a watchdog, so a lost link leaves the robot still).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import select
+import time
+import tty
+from dataclasses import dataclass, field
+
+import numpy as np
+import pymunk
+
+from hevo.evaluate import keyed
+from hevo.sim.kernel import SimParams
+from hevo.sim.tables import IR_MAX_CM, default_ir_table, ir_raw, raw_to_input
+from hevo.sim.world import AXLE, DT, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS
+from hevo.tasks import TASKS
+
+IR8_DEG = (-17.0, -50.0, -90.0, -150.0, 150.0, 90.0, 50.0, 17.0)  # IR0..IR7
+STEP_M = 2 * math.pi * 0.0205 / 1000  # metres per motor step
+AMBIENT_DARK = 3950
+AMBIENT_PER_FLASH = 400
+WATCHDOG_S = 1.0
+REOPEN_WAIT_S = 3.0  # how long a closed line may stay closed before the runner counts as gone
+
+
+@dataclass
+class Outcome:
+    cycles: int = 0
+    status: str = "running"  # running, solved, wrong-way, collided
+    collisions: int = 0
+    final_dist: float = 0.0
+    speeds: tuple[int, int] = (0, 0)
+    events: list[str] = field(default_factory=list)
+
+
+class VirtualEpuck:
+    def __init__(self, task: str, seed: int = 0, config: int = 0, params: SimParams | None = None):
+        t = TASKS[task]()
+        params = params if params is not None else t.sim_params()
+        self.batch = b = t.samples([keyed(seed, 7, config)], [config % t.n_configs])
+        self.params = params
+        self.rng = np.random.default_rng(seed)
+        self.table = default_ir_table()
+        self.space = pymunk.Space()
+        for x0, y0, x1, y1 in b.rects[b.rect_start[0] : b.rect_start[1]]:
+            box = pymunk.Poly(self.space.static_body, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
+            box.friction = 0.0
+            self.space.add(box)
+        self.body = pymunk.Body(0.15, pymunk.moment_for_circle(0.15, 0, ROBOT_RADIUS))
+        self.body.position = (float(b.start[0, 0]), float(b.start[0, 1]))
+        self.body.angle = float(b.start[0, 2])
+        self.shape = pymunk.Circle(self.body, ROBOT_RADIUS)
+        self.shape.friction = 0.0
+        self.space.add(self.body, self.shape)
+        self.walls = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ 1)
+        self.shape.filter = pymunk.ShapeFilter(categories=1)
+        self.speeds = (0, 0)  # steps/s commanded
+        self.out = Outcome()
+        lights = b.lights[b.light_start[0] : b.light_start[1]]
+        self.lights = [list(p) for p in lights]
+        self.light_state = [0] * len(lights)
+        self.light_used = [False] * len(lights)
+        self.last_cmd = time.monotonic()
+
+    # ---- physics
+    def step(self, left: int, right: int) -> None:
+        """One control cycle with these wheel speeds (steps/s): 100 ms in 10 sub-steps."""
+        self.speeds = (int(left), int(right))
+        self.last_cmd = time.monotonic()
+        noise = self.params.wheel_noise
+        vl = left * STEP_M * (1 + noise * self.rng.standard_normal())
+        vr = right * STEP_M * (1 + noise * self.rng.standard_normal())
+        hit = False
+        for _ in range(10):
+            th = self.body.angle
+            v = 0.5 * (vl + vr)
+            self.body.velocity = (v * math.cos(th), v * math.sin(th))
+            self.body.angular_velocity = (vr - vl) / AXLE
+            self.space.step(DT / 10)
+            hit = hit or bool(self.space.shape_query(self.shape))
+        self.out.cycles += 1
+        if hit:
+            self.out.collisions += 1
+        self._update_outcome(hit)
+
+    def _update_outcome(self, hit: bool) -> None:
+        if self.out.status != "running":
+            return
+        b = self.batch
+        x, y = self.body.position
+        g = b.region_geom[0]
+        i, j = int(math.floor((x - g[0]) / g[2])), int(math.floor((y - g[1]) / g[3]))
+        nx, ny = b.region_shape[0]
+        lab = (
+            b.region_outside[0]
+            if not (0 <= i < nx and 0 <= j < ny)
+            else b.region_labels[b.region_start[0] + j * nx + i]
+        )
+        self.out.final_dist = float(math.hypot(x - b.goal[0, 0], y - b.goal[0, 1]))
+        if lab == REGION_GOAL:
+            self.out.status = "solved"
+        elif lab == REGION_WRONG:
+            self.out.status = "wrong-way"
+        elif hit and self.params.end_on_collision:
+            self.out.status = "collided"
+
+    def watchdog(self) -> None:
+        if self.speeds != (0, 0) and time.monotonic() - self.last_cmd > WATCHDOG_S:
+            self.speeds = (0, 0)
+            self.out.events.append("watchdog: motors stopped")
+
+    # ---- sensors
+    def prox(self) -> list[int]:
+        t = self.table
+        b = self.batch
+        x, y = self.body.position
+        th = self.body.angle
+        half = math.radians(self.params.ir_opening_deg) / 2
+        out = []
+        for k, deg in enumerate(IR8_DEG):
+            a = th + math.radians(deg)
+            ox, oy = x + ROBOT_RADIUS * math.cos(a), y + ROBOT_RADIUS * math.sin(a)
+            sensor = (0, 2, 5, 7).index(k) if k in (0, 2, 5, 7) else k % 4
+            row, gain = b.ir_rows[0, sensor], 1.0 + b.ir_offsets[0, sensor]
+            vals = []
+            for r in range(7):
+                ra = a - half + r * (2 * half / 6)
+                dx, dy = math.cos(ra), math.sin(ra)
+                q = self.space.segment_query_first(
+                    (ox, oy), (ox + dx * self.params.ir_range, oy + dy * self.params.ir_range), 0, self.walls
+                )
+                if q is None or -(dx * q.normal.x + dy * q.normal.y) < self.params.ir_min_cos:
+                    vals.append(0.0)
+                    continue
+                d_cm = q.alpha * self.params.ir_range * 100
+                raw = ir_raw(t.distances_cm, t.ref[row], t.std[row], d_cm, self.rng.standard_normal())
+                vals.append(raw_to_input(t.distances_cm, t.avg, raw * gain))
+            v = float(np.mean(sorted(vals, reverse=True)[:4]))
+            # the calibrated raw value the robot reports: the avg row at the distance this reading stands for
+            d = IR_MAX_CM * (1 - v)
+            out.append(int(round(np.interp(d, t.distances_cm, t.avg))) if v > 0 else int(self.rng.integers(0, 6)))
+        return out
+
+    def ambient(self) -> list[int]:
+        p = self.params
+        x, y = self.body.position
+        th = self.body.angle
+        flash = [0.0, 0.0]  # left (+90, IR5), right (-90, IR2)
+        for li, (lx, ly) in enumerate(self.lights):
+            inband = abs(y - ly) < p.light_band
+            if self.light_state[li] == 0 and inband:
+                self.light_state[li] = 1
+            elif self.light_state[li] == 1 and not inband:
+                self.light_state[li] = 2
+            if self.light_state[li] != 1:
+                continue
+            d = math.hypot(lx - x, ly - y)
+            reading = 1 - d / p.light_range
+            if reading <= p.light_threshold or d <= 0:
+                continue
+            c_left = ((lx - x) * -math.sin(th) + (ly - y) * math.cos(th)) / d
+            for side, cc in ((0, c_left), (1, -c_left)):
+                if cc >= math.cos(math.radians(p.light_cone_deg)):
+                    flash[side] = max(flash[side], reading)
+        amb = [AMBIENT_DARK + int(self.rng.integers(-5, 6)) for _ in range(8)]
+        amb[5] -= int(AMBIENT_PER_FLASH * flash[0])
+        amb[2] -= int(AMBIENT_PER_FLASH * flash[1])
+        return amb
+
+
+class Server:
+    """The firmware's side of the serial line, on the master end of a pseudo-terminal."""
+
+    def __init__(self, robot: VirtualEpuck, protocol: str, drop_after: int | None = None, delay_ms: float = 0,
+                 corrupt_every: int | None = None):  # fmt: skip
+        self.robot, self.protocol = robot, protocol
+        self.drop_after, self.delay, self.corrupt_every = drop_after, delay_ms / 1000, corrupt_every
+        self.master, self.slave = os.openpty()
+        tty.setraw(self.slave)
+        self.path = os.ttyname(self.slave)
+        self.replies = 0
+        robot.prox(), robot.ambient()  # load the compiled sensor-table functions before the first request
+
+    def _send(self, data: bytes) -> None:
+        if self.delay:
+            time.sleep(self.delay)
+        self.replies += 1
+        if self.corrupt_every and self.replies % self.corrupt_every == 0 and data:
+            data = bytes([data[0] ^ 0x5A]) + data[1:]
+        os.write(self.master, data)
+
+    def serve(self) -> Outcome:
+        os.write(self.master, b"\r\nWELCOME to the virtual e-puck (hevo)\r\n")
+        buf = b""
+        opened = False
+        closed_since = None
+        while True:
+            ready, _, _ = select.select([self.master], [], [], 0.1)
+            self.robot.watchdog()
+            if not ready:
+                continue
+            try:
+                chunk = os.read(self.master, 512)
+                closed_since = None
+            except OSError:  # the runner closed its end: gone, unless it reopens it soon (a reconnection)
+                closed_since = closed_since or time.monotonic()
+                if time.monotonic() - closed_since > REOPEN_WAIT_S:
+                    break
+                time.sleep(0.05)
+                continue
+            if not opened:
+                os.close(self.slave)  # from now on, EOF means the runner is gone
+                opened = True
+            buf += chunk
+            buf = self._handle(buf)
+            if self.drop_after is not None and self.robot.out.cycles >= self.drop_after:
+                self.robot.speeds = (0, 0)
+                self.robot.out.events.append(f"link dropped after {self.robot.out.cycles} cycles; motors stopped")
+                break
+        os.close(self.master)
+        self.robot.out.speeds = self.robot.speeds
+        return self.robot.out
+
+    def _handle(self, buf: bytes) -> bytes:
+        r = self.robot
+        while buf:
+            if buf[0] >= 0x80:  # binary: negated commands up to a 0x00
+                end = _binary_end(buf)
+                if end < 0:
+                    return buf
+                pkt, buf = buf[:end], buf[end + 1 :]
+                reply, i = b"", 0
+                while i < len(pkt):
+                    c = (-pkt[i]) & 0xFF
+                    if c == ord("D"):
+                        left, right = np.frombuffer(pkt[i + 1 : i + 5], "<i2")
+                        r.step(int(left), int(right))
+                        i += 5
+                        continue
+                    if c == ord("N"):
+                        reply += np.array(r.prox(), "<i2").tobytes()
+                    elif c == ord("O"):
+                        reply += np.array(r.ambient(), "<i2").tobytes()
+                    i += 1
+                if reply:
+                    self._send(reply)
+                continue
+            if b"\n" not in buf and b"\r" not in buf:
+                return buf
+            cut = min(k for k in (buf.find(b"\r"), buf.find(b"\n")) if k >= 0)
+            line, buf = buf[:cut].decode("ascii", "replace").strip(), buf[cut + 1 :]
+            if not line:
+                continue
+            cmd, *args = line.split(",")
+            if cmd == "D" and len(args) == 2:
+                r.step(int(args[0]), int(args[1]))
+                self._send(b"d\r\n")
+            elif cmd == "N":
+                self._send(("n," + ",".join(map(str, r.prox())) + "\r\n").encode())
+            elif cmd == "O":
+                self._send(("o," + ",".join(map(str, r.ambient())) + "\r\n").encode())
+            elif cmd == "S":
+                r.speeds = (0, 0)
+                self._send(b"s\r\n")
+            else:
+                self._send(b"z,Command not found\r\n")
+        return buf
+
+
+def _binary_end(buf: bytes) -> int:
+    """Index of the 0x00 that ends the binary packet at the start of `buf` (skipping D's 4 argument bytes)."""
+    i = 0
+    while i < len(buf):
+        if buf[i] == 0:
+            return i
+        i += 5 if ((-buf[i]) & 0xFF) == ord("D") else 1
+    return -1

@@ -1,0 +1,89 @@
+"""End to end over a real pseudo-terminal: `hevo offboard` drives `hevo virtual-epuck` (pymunk) with the trained
+hybrid T-maze; fault injection (link dropped, replies delayed, bytes corrupted) ends with the virtual robot's
+motors stopped and the runner's exit clean."""
+
+import json
+import os
+import subprocess
+import sys
+import time
+import tty
+from pathlib import Path
+
+import pytest
+
+from hevo.cli import EXIT_LINK_LOST
+
+pytest.importorskip("pymunk")
+ROOT = Path(__file__).resolve().parents[1]
+HYBRID = ROOT / "examples" / "tmaze-hybrid" / "tree.yaml"
+
+
+def virtual(*args):
+    p = subprocess.Popen([sys.executable, "-m", "hevo.cli", "virtual-epuck", *args], stdout=subprocess.PIPE,
+                         text=True, cwd=ROOT)  # fmt: skip
+    return p, p.stdout.readline().strip()
+
+
+def offboard(path, *args, duration=6.0):
+    return subprocess.run([sys.executable, "-m", "hevo.cli", "offboard", str(HYBRID), "--port", path, "--duration",
+                           str(duration), "--period", "0.002", *args], capture_output=True, text=True, cwd=ROOT,
+                          timeout=120)  # fmt: skip
+
+
+def outcome(p):
+    out, _ = p.communicate(timeout=30)
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def test_offboard_drives_the_virtual_epuck_to_the_correct_arm():
+    solved = []
+    for config in (1, 2, 3):  # light combinations; the controller (like the paper's) is not perfect on all
+        p, path = virtual("--env", "solve-maze", "--seed", "0", "--config", str(config))
+        r = offboard(path)
+        assert r.returncode == 0, r.stdout + r.stderr
+        o = outcome(p)
+        assert o["speeds"] == [0, 0] and o["cycles"] > 500
+        solved.append(o["status"] == "solved")
+    assert any(solved), solved
+
+
+def test_a_dropped_link_leaves_the_motors_stopped_and_the_runner_exits_cleanly():
+    p, path = virtual("--env", "solve-maze", "--drop-after", "20")
+    r = offboard(path, duration=20)
+    o = outcome(p)
+    assert o["speeds"] == [0, 0] and "link dropped after 20 cycles; motors stopped" in o["events"]
+    assert r.returncode == EXIT_LINK_LOST and "link lost" in r.stderr + r.stdout and "Traceback" not in r.stderr
+
+
+def test_delayed_and_corrupted_replies_end_cleanly_with_the_motors_stopped():
+    p, path = virtual("--env", "solve-maze", "--delay-ms", "700")  # later than the runner's 0.5 s timeout
+    r = offboard(path, duration=3)
+    o = outcome(p)
+    assert r.returncode in (0, EXIT_LINK_LOST) and "Traceback" not in r.stderr
+    assert r.returncode == EXIT_LINK_LOST or " 0 reconnects" not in r.stderr, r.stderr
+    assert o["speeds"] == [0, 0]
+    p, path = virtual("--env", "solve-maze", "--corrupt-every", "7")
+    r = offboard(path, "--protocol", "epuck1-ascii", duration=2)
+    o = outcome(p)
+    assert r.returncode in (0, EXIT_LINK_LOST) and "Traceback" not in r.stderr, r.stderr
+    assert "reconnects" in r.stdout + r.stderr or r.returncode == EXIT_LINK_LOST
+    assert o["speeds"] == [0, 0]
+
+
+def test_virtual_epuck_answers_ascii_and_unknown_commands():
+    p, path = virtual("--env", "solve-maze")
+    fd = os.open(path, os.O_RDWR | os.O_NOCTTY)
+    tty.setraw(fd)
+    time.sleep(0.3)
+    os.read(fd, 1024)  # the banner
+    os.write(fd, b"X\r")
+    time.sleep(0.2)
+    assert os.read(fd, 1024) == b"z,Command not found\r\n"
+    os.write(fd, b"N\r")
+    time.sleep(0.2)
+    line = os.read(fd, 1024).decode()
+    assert line.startswith("n,") and len(line.strip().split(",")) == 9
+    os.close(fd)
+    o = outcome(p)
+    assert o["cycles"] == 0
