@@ -15,7 +15,7 @@ nodes:
     children: [follow-wall, turn-left, turn-right]
     steps: 1000
     evolution:
-      generations: 100
+      generations: 200
   follow-wall:
     kind: preprogrammed
     behaviour: follow-wall
