@@ -475,10 +475,10 @@ def run_kernel(
                 leaf = fixed_step(fnodes, flinks, fparams, frates, flut, xq, fy, fz, fo, fist, fny, fout, jbot)
                 for k in range(3):
                     wheels[k] = fout[k] / 4096.0
-                chosen = fist[root_slot]
+                chosen = fist[root_slot] if root_arb else 0
             else:
                 leaf = program_step(nodes, links, prm, fs, ist, sv, x_in, wheels, jbot)
-                chosen = ist[root_slot]
+                chosen = ist[root_slot] if root_arb else 0
             if e < n_rec and t < leaf_log.shape[1]:
                 leaf_log[e, t] = leaf
             ph_steps[e, phase] += 1
