@@ -170,7 +170,7 @@ class Resolver:
         if isinstance(spec, ReferenceConfig):
             res, target = self._other(name)
             st = res.status(target)
-            detail = f"{target} of {res.tree.path}"
+            detail = f"{target} of {spec.tree}"
             return NodeStatus(name, "reference", st.state, detail, st.best_solve_rate, st.mean_solve_rate)
         r = read_result(self.tree, name)
         key = self.key(name)

@@ -239,8 +239,8 @@ def main() -> None:
                   f"{pct(m.get('completed'))} | 17 % (mean of runs) |")  # fmt: skip
         md.append(f"| hierarchical (Fig. 4) | {pct(r.get('left_room'))} | {pct(r.get('found_teammate'))} | "
                   f"{pct(r.get('completed'))} | 94 % (best run) |")  # fmt: skip
-        md.append("\nBoth at the same scale and the same number of genome evaluations (the monolithic network "
-                  "gets as many generations as all seven rescue nodes together).")  # fmt: skip
+        md.append("\nBoth at the same scale (runs, genomes, samples) and with the same budget of simulated control "
+                  "cycles at most (examples/monolithic/tree.yaml explains the count).")  # fmt: skip
     args.report.parent.mkdir(parents=True, exist_ok=True)
     args.report.write_text("\n".join(md) + "\n")
     (args.report.with_suffix(".json")).write_text(json.dumps(summary, indent=1, default=float) + "\n")
