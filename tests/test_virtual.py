@@ -10,11 +10,8 @@ import time
 import tty
 from pathlib import Path
 
-import pytest
-
 from hevo.cli import EXIT_LINK_LOST
 
-pytest.importorskip("pymunk")
 ROOT = Path(__file__).resolve().parents[1]
 HYBRID = ROOT / "examples" / "tmaze-hybrid" / "tree.yaml"
 
