@@ -4,10 +4,10 @@ motors stopped and the runner's exit clean."""
 
 import json
 import os
+import select
 import subprocess
 import sys
 import time
-import tty
 from pathlib import Path
 
 from hevo.cli import EXIT_LINK_LOST
@@ -68,18 +68,21 @@ def test_delayed_and_corrupted_replies_end_cleanly_with_the_motors_stopped():
     assert o["speeds"] == [0, 0]
 
 
+def read_within(fd, seconds=5.0) -> bytes:
+    ready, _, _ = select.select([fd], [], [], seconds)
+    assert ready, "no reply"
+    time.sleep(0.05)
+    return os.read(fd, 1024)
+
+
 def test_virtual_epuck_answers_ascii_and_unknown_commands():
     p, path = virtual("--env", "solve-maze")
-    fd = os.open(path, os.O_RDWR | os.O_NOCTTY)
-    tty.setraw(fd)
-    time.sleep(0.3)
-    os.read(fd, 1024)  # the banner
+    fd = os.open(path, os.O_RDWR | os.O_NOCTTY)  # already a raw line: the virtual e-puck set it up
+    assert b"WELCOME" in read_within(fd)
     os.write(fd, b"X\r")
-    time.sleep(0.2)
-    assert os.read(fd, 1024) == b"z,Command not found\r\n"
+    assert read_within(fd) == b"z,Command not found\r\n"
     os.write(fd, b"N\r")
-    time.sleep(0.2)
-    line = os.read(fd, 1024).decode()
+    line = read_within(fd).decode()
     assert line.startswith("n,") and len(line.strip().split(",")) == 9
     os.close(fd)
     o = outcome(p)
