@@ -375,8 +375,7 @@ def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every) -> No
 
     if task not in TASKS:
         _fail(f"--env {task}: expected one of {', '.join(sorted(TASKS))}")
-    srv = Server(VirtualEpuck(task, seed, config, TASKS[task]().sim_params()), "auto", drop_after, delay_ms,
-                 corrupt_every)  # fmt: skip
+    srv = Server(VirtualEpuck.for_task(task, seed, config), "auto", drop_after, delay_ms, corrupt_every)
     click.echo(srv.path, nl=True)
     sys.stdout.flush()
     try:
@@ -384,6 +383,43 @@ def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every) -> No
     except KeyboardInterrupt:
         out = srv.robot.out
     click.echo(json.dumps(asdict(out)))
+
+
+@main.command("transfer-check")
+@click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
+@click.option("--samples", type=int, default=10, help="samples per environment configuration")
+@click.option("--json", "as_json", is_flag=True)
+def transfer_check_cmd(tree_file, samples, as_json) -> None:
+    """Post-evaluate a trained tree in pymunk and in the batched simulator over the same samples."""
+    from dataclasses import asdict
+
+    from hevo.evaluate import Subject
+    from hevo.pipeline import Resolver
+    from hevo.robot.transfer import transfer_check
+    from hevo.tree import load_tree
+
+    if samples < 1:
+        _fail("--samples must be at least 1")
+    try:
+        tree = load_tree(tree_file)
+        spec = tree.nodes[tree.root]
+        if not hasattr(spec, "task"):
+            raise ConfigError(f"{tree_file}: the root {tree.root!r} has no task to post-evaluate")
+        subject = Subject(spec, spec.make_task(), Resolver(tree).program())
+    except ConfigError as exc:
+        _fail(str(exc))
+    if subject.task.phases or subject.task.select_by == "fitness":
+        _fail(f"transfer-check covers single-phase tasks with a solved state; {spec.task!r} is not one yet")
+    rows = transfer_check(subject, samples)
+    if as_json:
+        click.echo(json.dumps({"tree": tree.name, "task": spec.task, "rows": [asdict(r) for r in rows]}))
+        return
+    table = Table(title=f"{tree.name}: solve rate, batched simulator vs pymunk ({samples} samples per config)")
+    for col in ("config", "samples", "batched", "pymunk"):
+        table.add_column(col, justify="right")
+    for r in rows:
+        table.add_row(str(r.config), str(r.samples), f"{100 * r.batched:.0f} %", f"{100 * r.pymunk:.0f} %")
+    Console().print(table)
 
 
 EXIT_LINK_LOST = 4

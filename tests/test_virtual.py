@@ -87,3 +87,18 @@ def test_virtual_epuck_answers_ascii_and_unknown_commands():
     os.close(fd)
     o = outcome(p)
     assert o["cycles"] == 0
+
+
+def test_transfer_check_compares_the_two_physics_on_the_same_samples():
+    from click.testing import CliRunner
+
+    from hevo.cli import main
+
+    r = CliRunner().invoke(main, ["transfer-check", str(HYBRID), "--samples", "3", "--json"])
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.output)["rows"]
+    assert [row["config"] for row in rows] == [0, 1, 2, 3] and all(row["samples"] == 3 for row in rows)
+    assert all(0.0 <= row["batched"] <= 1.0 and 0.0 <= row["pymunk"] <= 1.0 for row in rows)
+    assert sum(row["pymunk"] for row in rows) > 0, "the trained controller transfers to the second physics"
+    r = CliRunner().invoke(main, ["transfer-check", str(ROOT / "examples" / "rescue" / "tree.yaml")])
+    assert r.exit_code == 2 and "not one yet" in r.output

@@ -26,7 +26,7 @@ import pymunk
 from hevo.evaluate import keyed
 from hevo.sim.kernel import SimParams
 from hevo.sim.tables import IR_MAX_CM, default_ir_table, ir_raw, raw_to_input
-from hevo.sim.world import AXLE, DT, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS
+from hevo.sim.world import AXLE, DT, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS, SampleBatch
 from hevo.tasks import TASKS
 
 IR8_DEG = (-17.0, -50.0, -90.0, -150.0, 150.0, 90.0, 50.0, 17.0)  # IR0..IR7
@@ -48,10 +48,10 @@ class Outcome:
 
 
 class VirtualEpuck:
-    def __init__(self, task: str, seed: int = 0, config: int = 0, params: SimParams | None = None):
-        t = TASKS[task]()
-        params = params if params is not None else t.sim_params()
-        self.batch = b = t.samples([keyed(seed, 7, config)], [config % t.n_configs])
+    """One robot in sample `index` of a batch (the batched simulator's arena), in pymunk."""
+
+    def __init__(self, batch: SampleBatch, index: int, params: SimParams, seed: int = 0):
+        self.batch = b = _one(batch, index)
         self.params = params
         self.rng = np.random.default_rng(seed)
         self.table = default_ir_table()
@@ -75,6 +75,11 @@ class VirtualEpuck:
         self.light_state = [0] * len(lights)
         self.light_used = [False] * len(lights)
         self.last_cmd = time.monotonic()
+
+    @classmethod
+    def for_task(cls, task: str, seed: int = 0, config: int = 0) -> VirtualEpuck:
+        t = TASKS[task]()
+        return cls(t.samples([keyed(seed, 7, config)], [config % t.n_configs]), 0, t.sim_params(), seed)
 
     # ---- physics
     def step(self, left: int, right: int) -> None:
@@ -180,6 +185,26 @@ class VirtualEpuck:
         amb[5] -= int(AMBIENT_PER_FLASH * flash[0])
         amb[2] -= int(AMBIENT_PER_FLASH * flash[1])
         return amb
+
+
+def _one(batch: SampleBatch, s: int) -> SampleBatch:
+    """Sample `s` of a batch as a batch of one (the arrays the robot reads)."""
+    r0, r1 = batch.rect_start[s], batch.rect_start[s + 1]
+    l0, l1 = batch.light_start[s], batch.light_start[s + 1]
+    nx, ny = batch.region_shape[s]
+    g0 = batch.region_start[s]
+    one = {f: getattr(batch, f)[s : s + 1] for f in ("start", "goal", "goal_dist", "region_geom", "region_shape",
+           "region_outside", "ir_rows", "ir_offsets")}  # fmt: skip
+    return SampleBatch(
+        rects=batch.rects[r0:r1], rect_start=np.array([0, r1 - r0]), lights=batch.lights[l0:l1],
+        light_start=np.array([0, l1 - l0]), region_start=np.array([0]),
+        region_labels=batch.region_labels[g0 : g0 + nx * ny * batch.n_phases[s]], teammate=batch.teammate[s : s + 1],
+        seeds=batch.seeds[s : s + 1], cfg=batch.cfg[s : s + 1], n_phases=batch.n_phases[s : s + 1],
+        waypoints=batch.waypoints[s : s + 1], waypoint_dist=batch.waypoint_dist[s : s + 1],
+        phase_on_near=batch.phase_on_near[s : s + 1], rect_door=batch.rect_door[r0:r1], areas=batch.areas[s : s + 1],
+        dust_events=batch.dust_events[s : s + 1], buttons=batch.buttons[s : s + 1],
+        goal_radius=batch.goal_radius[s : s + 1], goal_on_doors=batch.goal_on_doors[s : s + 1], **one,
+    )  # fmt: skip
 
 
 class Server:

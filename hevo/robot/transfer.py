@@ -1,0 +1,67 @@
+"""The transfer check: a trained tree post-evaluated in the pymunk world and in the batched simulator over the
+same samples — the paper's simulation-against-reality table, with a second physics engine for reality.
+
+In pymunk the tree sees what a robot would give it: raw calibrated IR and ambient values converted by the
+on-board input code (codegen.inputs), wheel commands rounded to motor steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from codegen.fixed import ONE, steps_per_s
+from codegen.inputs import FlashDetector, ir_input, ir_inverse
+from hevo.evaluate import Subject, posteval_samples
+from hevo.program import Controller, Program
+from hevo.robot.offboard import AMBIENT_INDEX, IR_INDEX
+from hevo.robot.virtual import VirtualEpuck
+from hevo.sim.kernel import simulate
+from hevo.sim.world import SENSORS
+
+
+@dataclass
+class TransferRow:
+    config: int
+    samples: int
+    batched: float  # solve rate
+    pymunk: float
+
+
+def run_in_pymunk(prog: Program, robot: VirtualEpuck, steps: int, jbot: bool = True) -> bool:
+    ctrl = Controller(prog, jbot_compat=jbot)
+    inv = ir_inverse()
+    flashes = (FlashDetector(), FlashDetector())
+    speeds = (0, 0)
+    for _ in range(steps):
+        prox, amb = robot.prox(), robot.ambient()
+        x = np.zeros(len(SENSORS))
+        for k, i in enumerate(IR_INDEX):
+            x[k] = ir_input(inv, prox[i]) / ONE
+        x[4] = flashes[0].step(amb[AMBIENT_INDEX[0]]) / ONE
+        x[5] = flashes[1].step(amb[AMBIENT_INDEX[1]]) / ONE
+        robot.step(*speeds)
+        if robot.out.status != "running":
+            break
+        wheels, _ = ctrl.step(x)
+        speeds = (steps_per_s(round(wheels[0] * ONE)), steps_per_s(round(wheels[1] * ONE)))
+    return robot.out.status == "solved"
+
+
+def transfer_check(subject: Subject, per_config: int) -> list[TransferRow]:
+    spec, task = subject.config, subject.task
+    batch = posteval_samples(subject, per_config)
+    params = task.sim_params()
+    out, _ = simulate(np.zeros((1, 0)), batch, program=subject.program, steps=spec.max_steps, params=params)
+    solved_batched = task.solved(out)
+    solved_pymunk = np.array([
+        run_in_pymunk(subject.program, VirtualEpuck(batch, s, params, seed=int(batch.seeds[s] % 2**32)),
+                      spec.max_steps, spec.ctrnn.jbot_compat)
+        for s in range(batch.size)
+    ])  # fmt: skip
+    return [
+        TransferRow(c, int((batch.cfg == c).sum()), float(solved_batched[batch.cfg == c].mean()),
+                    float(solved_pymunk[batch.cfg == c].mean()))
+        for c in task.posteval_configs
+    ]  # fmt: skip
