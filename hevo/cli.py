@@ -422,6 +422,47 @@ def transfer_check_cmd(tree_file, samples, as_json) -> None:
     Console().print(table)
 
 
+@main.command()
+@click.option("--port", required=True, help="serial device or pyserial URL")
+@click.option("--protocol", default="epuck1-binary", help="epuck1-ascii, epuck1-binary or epuck2")
+@click.option("--sensors", default="0,2,5,7", help="IR sensors to calibrate (hevo uses 0, 2, 5, 7)")
+@click.option("--robot", "robot_id", default="my-epuck", help="a name for the robot in the table")
+@click.option("--out", "out_file", required=True, type=click.Path(dir_okay=False), help="the table (CSV) to write")
+@click.option("--seconds", type=float, default=10.0, help="sampling time per distance (paper: 10 s)")
+@click.option("--rate", type=float, default=10.0, help="samples per second (paper: 10 Hz)")
+def calibrate(port, protocol, sensors, robot_id, out_file, seconds, rate) -> None:
+    """Sample the IR sensors at 0-12 cm, as the paper did, into a table the simulator reads."""
+    from hevo.robot.calibrate import calibrate as run_calibration
+    from hevo.robot.protocol import PROTOCOLS, Link, ProtocolError
+
+    if protocol not in PROTOCOLS:
+        _fail(f"--protocol {protocol}: expected one of {', '.join(PROTOCOLS)}")
+    try:
+        ids = [int(v) for v in sensors.split(",")]
+        if not ids or any(not 0 <= i <= 7 for i in ids):
+            raise ValueError
+    except ValueError:
+        _fail(f"--sensors {sensors}: expected IR numbers 0-7, comma separated")
+    if seconds <= 0 or rate <= 0:
+        _fail("--seconds and --rate must be positive")
+
+    def confirm(d: float) -> None:
+        click.prompt(f"obstacle at {d:g} cm in front of IR {sensors}; Enter when ready", default="",
+                     show_default=False, err=True)  # fmt: skip
+
+    try:
+        link = Link(port, PROTOCOLS[protocol]())
+        try:
+            run_calibration(link, ids, robot_id, Path(out_file), confirm, seconds, rate)
+        finally:
+            link.close()
+    except ProtocolError as exc:
+        _fail(str(exc))
+    except click.Abort:
+        _fail("calibration interrupted; no table written")
+    console.print(f"wrote {out_file}: load it with hevo.sim.tables.load_ir_table")
+
+
 EXIT_LINK_LOST = 4
 
 
