@@ -10,6 +10,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from hevo.cli import EXIT_LINK_LOST
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -102,3 +104,12 @@ def test_transfer_check_compares_the_two_physics_on_the_same_samples():
     assert sum(row["pymunk"] for row in rows) > 0, "the trained controller transfers to the second physics"
     r = CliRunner().invoke(main, ["transfer-check", str(ROOT / "examples" / "rescue" / "tree.yaml")])
     assert r.exit_code == 2 and "not one yet" in r.output
+
+
+@pytest.mark.parametrize("protocol", ["epuck1-ascii", "epuck2"])
+def test_the_other_protocols_drive_the_virtual_epuck_too(protocol):
+    p, path = virtual("--env", "solve-maze", "--config", "1")
+    r = offboard(path, "--protocol", protocol, duration=2)
+    assert r.returncode == 0, r.stdout + r.stderr
+    o = outcome(p)
+    assert o["cycles"] > 50 and o["speeds"] == [0, 0]

@@ -1,5 +1,6 @@
-"""A virtual e-puck behind a real pseudo-terminal: the firmware's serial protocols answered by one robot in a
-pymunk world (rigid-body contacts: a second physics next to the batched simulator's push-out).
+"""A virtual e-puck behind a real pseudo-terminal: the firmware's serial protocols (e-puck1 advanced sercom in
+ASCII and binary, e-puck2 sercom v2) answered by one robot in a pymunk world (rigid-body contacts: a second
+physics next to the batched simulator's push-out).
 
 The arena is one sample of a hevo task (the same walls, lights, start pose, region labels and sensor
 personality as the batched simulator); the sensor model is the same tables: per IR sensor 7 rays over 70 deg,
@@ -263,6 +264,20 @@ class Server:
     def _handle(self, buf: bytes) -> bytes:
         r = self.robot
         while buf:
+            if buf[0] == 0xF7:  # e-puck2: set actuators (19 bytes follow)
+                if len(buf) < 20:
+                    return buf
+                left, right = np.frombuffer(buf[2:6], "<i2")
+                r.step(int(left), int(right))
+                buf = buf[20:]
+                continue
+            if buf[0] == 0xF8:  # e-puck2: all sensors, 103 bytes
+                pkt = bytearray(103)
+                pkt[37:53] = np.array(r.prox(), "<i2").tobytes()
+                pkt[53:69] = np.array(r.ambient(), "<i2").tobytes()
+                self._send(bytes(pkt))
+                buf = buf[1:]
+                continue
             if buf[0] >= 0x80:  # binary: negated commands up to a 0x00
                 end = _binary_end(buf)
                 if end < 0:
