@@ -1,7 +1,8 @@
 """Quantisation of a compiled tree and the pure-integer reference of one control cycle.
 
-The generated C (codegen/templates/) and this module compute the same integers; `reference_step` is the oracle
-the C is checked against bit for bit.  Formats (all values int16 or int32, every product widened explicitly):
+The generated C (codegen/templates/) and codegen/fixed_nb.py compute the same integers; `reference_step`
+(stepping fixed_nb from Python) is the oracle the C is checked against bit for bit.  Formats (all values int16
+or int32, every product widened explicitly):
 
     inputs, z = sigma(y + b), outputs, wheel commands   Q12 in int16   (1.0 = 4096)
     weights and biases                                 Q11 in int16   (genes in [-10, 10] -> |q| <= 20480)
@@ -35,7 +36,6 @@ from hevo.program import (
     K_NOUT,
     K_PARAM,
     K_PP,
-    KIND_ARBITRATOR,
     KIND_PREPROGRAMMED,
     PP_LINEAR,
     PP_OFFLINE,
@@ -166,160 +166,51 @@ def quantise(prog: Program) -> FixedProgram:
 
 
 # ------------------------------------------------------------------ the integer reference (mirrors the C)
-
-
-def rshift_round(v: int, s: int) -> int:
-    return (v + (1 << (s - 1))) >> s
-
-
-def sat(v: int, lo: int, hi: int) -> int:
-    return lo if v < lo else hi if v > hi else v
-
-
-def sigma(lut: np.ndarray, u: int) -> int:
-    u = sat(u - LUT_MIN, 0, (LUT_SIZE - 1) << LUT_SHIFT)
-    i = u >> LUT_SHIFT
-    if i >= LUT_SIZE - 1:
-        return int(lut[LUT_SIZE - 1])
-    frac = u & ((1 << LUT_SHIFT) - 1)
-    lo = int(lut[i])
-    return lo + rshift_round((int(lut[i + 1]) - lo) * frac, LUT_SHIFT)
+# One definition of the fixed-point cycle: codegen/fixed_nb.py (numba), which the batched simulator runs too.
+# These wrappers step it one cycle at a time from Python for the equivalence harness and the tests.
 
 
 @dataclass
 class FixedState:
-    y: list[int]
-    z: list[int]
-    o: list[int]
-    ist: list[int]
+    """The controller's integer state (hidden y and z, outputs, int state) and the program's int64 tables."""
+
+    tables: tuple[np.ndarray, ...]
+    y: np.ndarray
+    z: np.ndarray
+    o: np.ndarray
+    ist: np.ndarray
+    scratch: np.ndarray
+    out: np.ndarray
 
 
 def new_state(fp: FixedProgram) -> FixedState:
-    st = FixedState([0] * fp.n_hidden, [0] * fp.n_hidden, [0] * fp.n_out, [0] * fp.n_istate)
-    reset_subtree(fp, st, 0)
-    st.ist[0] = -1
+    from codegen.fixed_nb import arrays, fixed_reset
+
+    nodes, links, prm, rates, lut = tables = arrays(fp)
+    st = FixedState(
+        tables=tables,
+        y=np.zeros(max(fp.n_hidden, 1), np.int64),
+        z=np.zeros(max(fp.n_hidden, 1), np.int64),
+        o=np.zeros(max(fp.n_out, 1), np.int64),
+        ist=np.zeros(fp.n_istate, np.int64),
+        scratch=np.zeros(64, np.int64),
+        out=np.zeros(3, np.int64),
+    )
+    fixed_reset(nodes, prm, lut, st.y, st.z, st.o, st.ist)
     return st
-
-
-def _reset_node(fp: FixedProgram, st: FixedState, n: int) -> None:
-    row = fp.nodes[n]
-    if row[F_KIND] == KIND_PREPROGRAMMED:
-        st.ist[row[F_ISTATE]] = 0
-        st.ist[row[F_ISTATE] + 1] = 0
-        return
-    a, b, c = int(row[F_NIN]), int(row[F_NHID]), int(row[F_NOUT])
-    p0, h0, o0 = int(row[F_PARAM]), int(row[F_HOFF]), int(row[F_OOFF])
-    for i in range(b):
-        st.y[h0 + i] = 0
-        st.z[h0 + i] = sigma(fp.lut, int(fp.params[p0 + a * b + b * b + i]) << (Q_X - Q_W))
-    for k in range(c):
-        st.o[o0 + k] = 0
-    if row[F_KIND] == KIND_ARBITRATOR:
-        st.ist[row[F_ISTATE]] = -1
-
-
-def reset_subtree(fp: FixedProgram, st: FixedState, n: int) -> None:
-    for m in range(n, int(fp.nodes[n, F_END])):
-        _reset_node(fp, st, m)
-
-
-def _step_ctrnn(fp: FixedProgram, st: FixedState, n: int, x: list[int], jbot: bool) -> None:
-    row = fp.nodes[n]
-    a, b, c = int(row[F_NIN]), int(row[F_NHID]), int(row[F_NOUT])
-    p0, h0, o0, i0 = int(row[F_PARAM]), int(row[F_HOFF]), int(row[F_OOFF]), int(row[F_IN])
-    prm = fp.params
-    xs = [x[int(fp.links[i0 + j])] for j in range(a)]
-    ny = []
-    for i in range(b):
-        acc = 0
-        for j in range(a):
-            acc += int(prm[p0 + i * a + j]) * xs[j]
-        for j in range(b):
-            acc += int(prm[p0 + a * b + i * b + j]) * st.z[h0 + j]
-        delta = rshift_round(acc, Q_W) - st.y[h0 + i]
-        ny.append(sat(st.y[h0 + i] + rshift_round(int(fp.rates[h0 + i]) * delta, Q_RATE), -Y_SAT, Y_SAT))
-    hb = p0 + a * b + b * b
-    for i in range(b):
-        st.y[h0 + i] = ny[i]
-        st.z[h0 + i] = sigma(fp.lut, ny[i] + (int(prm[hb + i]) << (Q_X - Q_W)))
-    wo = hb + b
-    bo = wo + c * b
-    for k in range(c):
-        acc = int(prm[bo + k]) << Q_X
-        if jbot:
-            acc += st.o[o0 + k] << Q_W
-        for j in range(b):
-            acc += int(prm[wo + k * b + j]) * st.z[h0 + j]
-        st.o[o0 + k] = sigma(fp.lut, rshift_round(acc, Q_W))
 
 
 def reference_step(fp: FixedProgram, st: FixedState, x: list[int], jbot: bool = True) -> tuple[int, int, int, int]:
     """One control cycle from Q12 inputs `x` (one per sensor): (left, right, clean) commands in Q12 and the row
     of the active primitive.  Mirrors hevo.program.program_step in integers."""
-    locked = st.ist[0] >= 0
-    n = 0
-    while True:
-        row = fp.nodes[n]
-        kind = row[F_KIND]
-        if kind == KIND_ARBITRATOR:
-            c = int(row[F_NOUT])
-            o0 = int(row[F_OOFF])
-            slot = int(row[F_ISTATE])
-            if locked:
-                choice = st.ist[slot]
-            else:
-                choice, best = 0, st.o[o0]
-                for i in range(1, c):
-                    if st.o[o0 + i] > best:
-                        choice, best = i, st.o[o0 + i]
-            _step_ctrnn(fp, st, n, x, jbot)
-            child = int(fp.links[int(row[F_CHILD]) + choice])
-            if choice != st.ist[slot]:
-                reset_subtree(fp, st, child)
-                st.ist[slot] = choice
-            n = child
-        elif kind == KIND_PREPROGRAMMED:
-            return (*_step_preprogrammed(fp, st, n, x), n)
-        else:
-            _step_ctrnn(fp, st, n, x, jbot)
-            o0 = int(row[F_OOFF])
-            clean = st.o[o0 + 2] if row[F_NOUT] > 2 else 0
-            return st.o[o0], st.o[o0 + 1], clean, n
+    from codegen.fixed_nb import fixed_step
 
-
-def _step_preprogrammed(fp: FixedProgram, st: FixedState, n: int, x: list[int]) -> tuple[int, int, int]:
-    row = fp.nodes[n]
-    p0 = int(row[F_PARAM])
-    prm = fp.params
-    pp = row[F_PP]
-    if pp == PP_LINEAR:
-        a, i0 = int(row[F_NIN]), int(row[F_IN])
-        acc_l = int(prm[p0]) << Q_X
-        acc_r = int(prm[p0 + 1]) << Q_X
-        for j in range(a):
-            v = x[int(fp.links[i0 + j])]
-            acc_l += int(prm[p0 + 2 + j]) * v
-            acc_r += int(prm[p0 + 2 + a + j]) * v
-        return sat(rshift_round(acc_l, Q_W), 0, ONE), sat(rshift_round(acc_r, Q_W), 0, ONE), 0
-    if pp == PP_OFFLINE:
-        return ONE // 2, ONE // 2, 0
-    s = int(row[F_ISTATE])
-    seg = st.ist[s]
-    qq = p0 + 1 + 3 * seg
-    out = (int(prm[qq]), int(prm[qq + 1]), 0)
-    if row[F_LOCKING]:
-        st.ist[0] = n
-    st.ist[s + 1] += 1
-    if st.ist[s + 1] >= int(prm[qq + 2]):
-        st.ist[s] = seg + 1
-        st.ist[s + 1] = 0
-        if st.ist[s] >= int(prm[p0]):
-            st.ist[s] = 0
-            if st.ist[0] == n:
-                st.ist[0] = -1
-    return out
+    nodes, links, prm, rates, lut = st.tables
+    xs = np.asarray(x, dtype=np.int64)
+    leaf = fixed_step(nodes, links, prm, rates, lut, xs, st.y, st.z, st.o, st.ist, st.scratch, st.out, jbot)
+    return int(st.out[0]), int(st.out[1]), int(st.out[2]), int(leaf)
 
 
 def steps_per_s(command_q12: int) -> int:
     """A wheel command in Q12 to e-puck motor steps per second (|value| <= 777)."""
-    return rshift_round((command_q12 - ONE // 2) * STEPS_PER_COMMAND, 16)
+    return ((command_q12 - ONE // 2) * STEPS_PER_COMMAND + (1 << 15)) >> 16  # rounding shift, as in the C
