@@ -363,7 +363,8 @@ def export(
 @click.option("--drop-after", type=int, help="fault: drop the link after N control cycles")
 @click.option("--delay-ms", type=float, default=0.0, help="fault: delay every reply")
 @click.option("--corrupt-every", type=int, help="fault: corrupt every K-th reply")
-def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every) -> None:
+@click.option("--baud", type=int, default=115200, help="serial line timing of the replies (0: none)")
+def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every, baud) -> None:
     """A virtual e-puck (pymunk) on a pseudo-terminal, answering the e-puck1 protocols (ASCII and binary).
 
     Prints the terminal's path, serves until the runner disconnects, then prints the outcome as JSON.
@@ -375,7 +376,9 @@ def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every) -> No
 
     if task not in TASKS:
         _fail(f"--env {task}: expected one of {', '.join(sorted(TASKS))}")
-    srv = Server(VirtualEpuck.for_task(task, seed, config), "auto", drop_after, delay_ms, corrupt_every)
+    if baud < 0:
+        _fail(f"--baud {baud}: expected a baud rate, or 0 for no line timing")
+    srv = Server(VirtualEpuck.for_task(task, seed, config), "auto", drop_after, delay_ms, corrupt_every, baud)
     click.echo(srv.path, nl=True)
     sys.stdout.flush()
     try:
@@ -466,6 +469,11 @@ def calibrate(port, protocol, sensors, robot_id, out_file, seconds, rate) -> Non
 EXIT_LINK_LOST = 4
 
 
+def _jbot_compat(tree) -> bool:
+    """Whether the tree's CTRNNs were evolved with JBotEvolver's output accumulator (REFERENCE.md §3)."""
+    return all(getattr(spec, "ctrnn", None) is None or spec.ctrnn.jbot_compat for spec in tree.nodes.values())
+
+
 @main.command()
 @click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
 @click.option("--port", required=True, help="serial device or pyserial URL (/dev/rfcomm0, socket://host:port)")
@@ -491,14 +499,13 @@ def offboard(tree_file, port, protocol, duration, period, log_file, near_key, ba
         prog = Resolver(tree).program()
     except ConfigError as exc:
         _fail(str(exc))
-    jbot = all(getattr(spec, "ctrnn", None) is None or spec.ctrnn.jbot_compat for spec in tree.nodes.values())
 
     def connect():
         return Link(port, PROTOCOLS[protocol](), baudrate=baud)
 
     try:
         summary = run(prog, connect, duration_s=duration, period_s=period, log=Path(log_file) if log_file else None,
-                      near=NearKey() if near_key else (lambda: False), jbot_compat=jbot)  # fmt: skip
+                      near=NearKey() if near_key else (lambda: False), jbot_compat=_jbot_compat(tree))  # fmt: skip
     except ProtocolError as exc:
         _fail(str(exc))
     except LinkLost as exc:
@@ -511,6 +518,56 @@ def offboard(tree_file, port, protocol, duration, period, log_file, near_key, ba
         f"{summary.cycles} cycles, {summary.overruns} overruns, {summary.reconnects} reconnects, p99 period jitter "
         f"{summary.period_ms_p99_jitter:.2f} ms; motors stopped"
     )
+
+
+@main.command()
+@click.argument("log_file", metavar="LOG.jsonl", type=click.Path(dir_okay=False))
+@click.argument("tree_file", metavar="[TREE.yaml]", required=False, type=click.Path(dir_okay=False))
+@click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="draw the run into this PNG")
+@click.option("--json", "as_json", is_flag=True, help="print the summary (and replay) as one JSON object")
+def replay(log_file, tree_file, plot_file, as_json) -> None:
+    """Summarise an off-board log; with TREE.yaml, re-step the tree on its inputs and check every cycle."""
+    from dataclasses import asdict
+
+    from hevo.robot.replay import load_log, plot, replay, summarise
+
+    try:
+        rows = load_log(Path(log_file))
+        summary = summarise(rows)
+        result = {"log": log_file, "summary": asdict(summary)}
+        if tree_file:
+            from hevo.pipeline import Resolver
+            from hevo.tree import load_tree
+
+            tree = load_tree(tree_file)
+            prog = Resolver(tree).program()
+            result["replay"] = asdict(replay(prog, rows, _jbot_compat(tree)))
+        if plot_file:
+            plot(rows, Path(plot_file), title=f"{log_file}: {summary.cycles} cycles")
+    except ConfigError as exc:
+        _fail(str(exc))
+    if as_json:
+        click.echo(json.dumps(result))
+    else:
+        console.print(
+            f"{summary.cycles} cycles over {summary.seconds:.1f} s: mean period {summary.period_ms_mean:.1f} ms, "
+            f"p99 jitter {summary.period_ms_p99_jitter:.2f} ms, {summary.overruns} overruns"
+        )
+        for path, share in summary.active_share.items():
+            console.print(f"  {100 * share:5.1f} %  {escape(path)}")
+        if plot_file:
+            console.print(f"wrote {plot_file}")
+    if tree_file:
+        rp = result["replay"]
+        if not as_json:
+            console.print(f"replayed with {tree_file}: {rp['matching']} of {rp['cycles']} cycles identical")
+        if rp["first_mismatch"] is not None:
+            m = rp["first_mismatch"]
+            console.print(
+                f"[bold red]differs[/] from cycle {m['cycle']}: logged {escape(m['logged']['active'])} "
+                f"{m['logged']['speeds']}, replayed {escape(m['replayed']['active'])} {m['replayed']['speeds']}"
+            )
+            sys.exit(1)
 
 
 @main.command()

@@ -58,7 +58,7 @@ def test_offboard_runs_logs_and_stops_the_motors(tmp_path):
     lines = [json.loads(x) for x in log.read_text().splitlines()]
     assert 30 <= len(lines) <= 55
     first = lines[0]
-    assert set(first) == {"cycle", "t", "prox", "ambient", "inputs", "active", "speeds", "overrun"}
+    assert set(first) == {"cycle", "t", "prox", "ambient", "inputs", "active", "speeds", "link_ms", "overrun"}
     assert first["active"].startswith("rescue/") and len(first["inputs"]) == 17
     assert first["inputs"][1] > 0.4 and first["inputs"][2] > 0.4  # the lateral walls, through the inverted table
     assert any(s != (0, 0) for s in robot.speeds), "the tree drove the wheels"
@@ -98,3 +98,41 @@ def test_the_documented_log_line_has_the_logged_keys(tmp_path):
     line = json.loads(log.read_text().splitlines()[0])
     assert set(doc) == set(line)
     assert line["prox"] == doc["prox"] and line["inputs"][:3] == doc["inputs"][:3]
+
+
+def test_replay_checks_a_log_against_its_tree_and_plots_it(tmp_path):
+    robot = FakeRobot()
+    log = tmp_path / "run.jsonl"
+    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", robot.path, "--duration", "0.6", "--period",
+                                  "0.02", "--log", str(log)])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    png = tmp_path / "run.png"
+    r = CliRunner().invoke(main, ["replay", str(log), str(HYBRID), "--plot", str(png), "--json"])
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.output)
+    n = out["summary"]["cycles"]
+    assert n >= 15 and out["replay"] == {"cycles": n, "matching": n, "first_mismatch": None}
+    assert abs(sum(out["summary"]["active_share"].values()) - 1) < 1e-9
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the log of one tree does not replay as another's
+    other = ROOT / "examples" / "tmaze-hybrid" / "tree.yaml"
+    r = CliRunner().invoke(main, ["replay", str(log), str(other)])
+    assert r.exit_code == 1 and "differs from cycle 1" in r.output
+    # a speed changed by hand is found at its cycle
+    rows = [json.loads(x) for x in log.read_text().splitlines()]
+    rows[4]["speeds"][0] += 1
+    log.write_text("".join(json.dumps(x) + "\n" for x in rows))
+    r = CliRunner().invoke(main, ["replay", str(log), str(HYBRID)])
+    assert r.exit_code == 1 and f"{n - 1} of {n} cycles identical" in r.output and "differs from cycle 5" in r.output
+
+
+def test_replay_bad_logs_name_the_line(tmp_path):
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"cycle": 1}\n')
+    r = CliRunner().invoke(main, ["replay", str(bad)])
+    assert r.exit_code == 2 and f"{bad}:1: missing t, prox" in r.output and "Traceback" not in r.output
+    bad.write_text("not json\n")
+    r = CliRunner().invoke(main, ["replay", str(bad)])
+    assert r.exit_code == 2 and f"{bad}:1: not JSON" in r.output
+    r = CliRunner().invoke(main, ["replay", str(tmp_path / "none.jsonl")])
+    assert r.exit_code == 2 and "cannot read the log" in r.output

@@ -84,7 +84,9 @@ def run(
     try:
         while time.monotonic() - t_start < duration_s:
             try:
+                t_link = time.monotonic()
                 r = link.cycle(*speeds)
+                link_ms = (time.monotonic() - t_link) * 1000
                 failures = 0
             except ProtocolError as exc:
                 link.stop()
@@ -103,7 +105,7 @@ def run(
             x[6] = 1.0 if near() else 0.0
             wheels, path = ctrl.step(x)
             speeds = (steps_per_s(round(wheels[0] * ONE)), steps_per_s(round(wheels[1] * ONE)))
-            now = time.monotonic()
+            now = t_link  # a cycle's time is when its request (with the last speeds) went out
             if last is not None:
                 periods.append(now - last)
             last = now
@@ -114,7 +116,7 @@ def run(
                 logf.write(json.dumps({
                     "cycle": cycles, "t": round(now - t_start, 4), "prox": list(r.prox), "ambient": list(r.ambient),
                     "inputs": [round(float(v), 5) for v in x], "active": path, "speeds": list(speeds),
-                    "overrun": bool(late),
+                    "link_ms": round(link_ms, 2), "overrun": bool(late),
                 }) + "\n")  # fmt: skip
             next_t += period_s
             if late:

@@ -9,7 +9,9 @@ from the sensor's reference row with its noise and gain, the mean of the 4 highe
 raw value that the avg row maps back to that reading.  Ambient light: 3950 +- noise, 400 lower per unit of a
 light flash reading (the kernel's flash model: in band, in the cone, once per light).  Each speed command
 advances the world one control cycle (100 ms, in 10 sub-steps).  Without a command for 1 s the motors stop
-(a watchdog, so a lost link leaves the robot still).
+(a watchdog, so a lost link leaves the robot still).  A reply is held back for the time its request and its
+bytes take on a serial line at the configured baud rate (10 bits a byte; 115200 by default, the e-puck's
+Bluetooth link), so a runner meets the robot's timing, not a pseudo-terminal's.
 """
 
 from __future__ import annotations
@@ -212,18 +214,23 @@ class Server:
     """The firmware's side of the serial line, on the master end of a pseudo-terminal."""
 
     def __init__(self, robot: VirtualEpuck, protocol: str, drop_after: int | None = None, delay_ms: float = 0,
-                 corrupt_every: int | None = None):  # fmt: skip
+                 corrupt_every: int | None = None, baud: int | None = 115200):  # fmt: skip
         self.robot, self.protocol = robot, protocol
         self.drop_after, self.delay, self.corrupt_every = drop_after, delay_ms / 1000, corrupt_every
+        self.byte_s = 10 / baud if baud else 0.0  # start bit, 8 data bits, stop bit
         self.master, self.slave = os.openpty()
         tty.setraw(self.slave)
         self.path = os.ttyname(self.slave)
         self.replies = 0
+        self.received = 0  # request bytes since the last reply
         robot.prox(), robot.ambient()  # load the compiled sensor-table functions before the first request
 
     def _send(self, data: bytes) -> None:
-        if self.delay:
-            time.sleep(self.delay)
+        """Reply `data` once it and the request bytes before it would have crossed the serial line."""
+        wait = self.delay + (self.received + len(data)) * self.byte_s
+        self.received = 0
+        if wait:
+            time.sleep(wait)
         self.replies += 1
         if self.corrupt_every and self.replies % self.corrupt_every == 0 and data:
             data = bytes([data[0] ^ 0x5A]) + data[1:]
@@ -252,6 +259,7 @@ class Server:
                 os.close(self.slave)  # from now on, EOF means the runner is gone
                 opened = True
             buf += chunk
+            self.received += len(chunk)
             buf = self._handle(buf)
             if self.drop_after is not None and self.robot.out.cycles >= self.drop_after:
                 self.robot.speeds = (0, 0)
