@@ -374,8 +374,8 @@ def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every, baud)
     from hevo.robot.virtual import Server, VirtualEpuck
     from hevo.tasks import TASKS
 
-    if task not in TASKS:
-        _fail(f"--env {task}: expected one of {', '.join(sorted(TASKS))}")
+    if task not in TASKS or not TASKS[task].in_pymunk:
+        _fail(f"--env {task}: expected one of {', '.join(sorted(t for t in TASKS if TASKS[t].in_pymunk))}")
     if baud < 0:
         _fail(f"--baud {baud}: expected a baud rate, or 0 for no line timing")
     srv = Server(VirtualEpuck.for_task(task, seed, config), "auto", drop_after, delay_ms, corrupt_every, baud)
@@ -411,17 +411,20 @@ def transfer_check_cmd(tree_file, samples, as_json) -> None:
         subject = Subject(spec, spec.make_task(), Resolver(tree).program())
     except ConfigError as exc:
         _fail(str(exc))
-    if subject.task.phases or subject.task.select_by == "fitness":
-        _fail(f"transfer-check covers single-phase tasks with a solved state; {spec.task!r} is not one yet")
+    if not subject.task.in_pymunk:
+        _fail(f"transfer-check: the pymunk world has no doors, buttons or dust; {spec.task!r} needs them")
     rows = transfer_check(subject, samples)
     if as_json:
         click.echo(json.dumps({"tree": tree.name, "task": spec.task, "rows": [asdict(r) for r in rows]}))
         return
     table = Table(title=f"{tree.name}: solve rate, batched simulator vs pymunk ({samples} samples per config)")
-    for col in ("config", "samples", "batched", "pymunk"):
+    later = subject.task.phases[1:]
+    cols = ["config", "samples"] + [f"reached {q}\n{w}" for q in later for w in ("batched", "pymunk")]
+    for col in [*cols, "solved\nbatched", "solved\npymunk"]:
         table.add_column(col, justify="right")
     for r in rows:
-        table.add_row(str(r.config), str(r.samples), f"{100 * r.batched:.0f} %", f"{100 * r.pymunk:.0f} %")
+        reached = [f"{100 * v:.0f} %" for pair in zip(r.batched_reached, r.pymunk_reached, strict=True) for v in pair]
+        table.add_row(str(r.config), str(r.samples), *reached, f"{100 * r.batched:.0f} %", f"{100 * r.pymunk:.0f} %")
     Console().print(table)
 
 

@@ -102,8 +102,44 @@ def test_transfer_check_compares_the_two_physics_on_the_same_samples():
     assert [row["config"] for row in rows] == [0, 1, 2, 3] and all(row["samples"] == 3 for row in rows)
     assert all(0.0 <= row["batched"] <= 1.0 and 0.0 <= row["pymunk"] <= 1.0 for row in rows)
     assert sum(row["pymunk"] for row in rows) > 0, "the trained controller transfers to the second physics"
-    r = CliRunner().invoke(main, ["transfer-check", str(ROOT / "examples" / "rescue" / "tree.yaml")])
-    assert r.exit_code == 2 and "not one yet" in r.output
+    r = CliRunner().invoke(main, ["transfer-check", str(ROOT / "examples" / "cleaning" / "tree.yaml")])
+    assert r.exit_code == 2 and "has no doors, buttons or dust" in r.output
+
+
+def test_transfer_check_follows_a_task_in_phases():
+    from click.testing import CliRunner
+
+    from hevo.cli import main
+
+    r = CliRunner().invoke(main, ["transfer-check", str(ROOT / "examples" / "rescue" / "tree.yaml"), "--samples", "1",
+                                  "--json"])  # fmt: skip
+    assert r.exit_code == 0, r.output
+    rows = json.loads(r.output)["rows"]
+    assert len(rows) == 4 and all(len(row["batched_reached"]) == len(row["pymunk_reached"]) == 2 for row in rows)
+    assert all(row["pymunk_reached"][0] >= row["pymunk_reached"][1] >= row["pymunk"] for row in rows)
+    assert sum(row["pymunk_reached"][0] for row in rows) > 0, "Exit Room leaves the room in pymunk too"
+
+
+def test_the_virtual_robot_stops_at_walls_instead_of_passing_through():
+    import numpy as np
+
+    from hevo.robot.virtual import VirtualEpuck
+    from hevo.sim.kernel import SimParams
+    from hevo.sim.world import REGION_NEUTRAL, SampleBuilder
+
+    b = SampleBuilder()  # a closed 0.6 m box
+    rects = np.array([(-0.4, -0.4, 0.4, -0.3), (-0.4, 0.3, 0.4, 0.4), (-0.4, -0.4, -0.3, 0.4), (0.3, -0.4, 0.4, 0.4)])
+    b.add(rects=rects, start=(0.0, 0.0, 0.3), goal=(1.0, 1.0), goal_dist=1.0, region_geom=(-1, -1, 2, 2),
+          region_labels=np.full((1, 1), REGION_NEUTRAL, np.int8), region_outside=REGION_NEUTRAL,
+          ir_rows=np.zeros(4, np.int64), ir_offsets=np.zeros(4), seed=1, cfg=0)  # fmt: skip
+    robot = VirtualEpuck(b.build(), 0, SimParams(end_on_collision=False), seed=1)
+    inside = []
+    for t in range(400):  # full speed ahead, then a slow arc: into the walls and along them
+        robot.step(1000, 1000) if t < 200 else robot.step(900, 700)
+        x, y = robot.body.position
+        inside += [t for x0, y0, x1, y1 in rects if x0 < x < x1 and y0 < y < y1]
+    assert robot.out.collisions > 100, "the robot was pressed against a wall"
+    assert not inside, f"the robot's centre entered a wall at cycles {inside[:5]}"
 
 
 @pytest.mark.parametrize("protocol", ["epuck1-ascii", "epuck2"])

@@ -7,7 +7,7 @@ on-board input code (codegen.inputs), wheel commands rounded to motor steps.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -27,9 +27,14 @@ class TransferRow:
     samples: int
     batched: float  # solve rate
     pymunk: float
+    # a task in phases: per phase after the first, the fraction of samples that reached it (rescue: the maze
+    # = left the room, the return = found the teammate)
+    batched_reached: list[float] = field(default_factory=list)
+    pymunk_reached: list[float] = field(default_factory=list)
 
 
-def run_in_pymunk(prog: Program, robot: VirtualEpuck, steps: int, jbot: bool = True) -> bool:
+def run_in_pymunk(prog: Program, robot: VirtualEpuck, steps: int, jbot: bool = True) -> tuple[bool, int]:
+    """Whether the tree solved the robot's sample, and the phase it ended in."""
     ctrl = Controller(prog, jbot_compat=jbot)
     inv = ir_inverse()
     flashes = (FlashDetector(), FlashDetector())
@@ -41,12 +46,13 @@ def run_in_pymunk(prog: Program, robot: VirtualEpuck, steps: int, jbot: bool = T
             x[k] = ir_input(inv, prox[i]) / ONE
         x[4] = flashes[0].step(amb[AMBIENT_INDEX[0]]) / ONE
         x[5] = flashes[1].step(amb[AMBIENT_INDEX[1]]) / ONE
+        x[6] = 1.0 if robot.near() else 0.0
         robot.step(*speeds)
         if robot.out.status != "running":
             break
         wheels, _ = ctrl.step(x)
         speeds = (steps_per_s(round(wheels[0] * ONE)), steps_per_s(round(wheels[1] * ONE)))
-    return robot.out.status == "solved"
+    return robot.out.status == "solved", robot.out.phase
 
 
 def transfer_check(subject: Subject, per_config: int) -> list[TransferRow]:
@@ -55,13 +61,21 @@ def transfer_check(subject: Subject, per_config: int) -> list[TransferRow]:
     params = task.sim_params()
     out, _ = simulate(np.zeros((1, 0)), batch, program=subject.program, steps=spec.max_steps, params=params)
     solved_batched = task.solved(out)
-    solved_pymunk = np.array([
+    runs = [
         run_in_pymunk(subject.program, VirtualEpuck(batch, s, params, seed=int(batch.seeds[s] % 2**32)),
                       spec.max_steps, spec.ctrnn.jbot_compat)
         for s in range(batch.size)
-    ])  # fmt: skip
+    ]  # fmt: skip
+    solved_pymunk = np.array([r[0] for r in runs])
+    phase_pymunk = np.array([r[1] for r in runs])
+    later = range(1, len(task.phases))
+
+    def reached(phase: np.ndarray, m: np.ndarray) -> list[float]:
+        return [float((phase[m] >= q).mean()) for q in later]
+
     return [
-        TransferRow(c, int((batch.cfg == c).sum()), float(solved_batched[batch.cfg == c].mean()),
-                    float(solved_pymunk[batch.cfg == c].mean()))
+        TransferRow(c, int(m.sum()), float(solved_batched[m].mean()), float(solved_pymunk[m].mean()),
+                    reached(out.phase, m), reached(phase_pymunk, m))
         for c in task.posteval_configs
+        for m in [batch.cfg == c]
     ]  # fmt: skip

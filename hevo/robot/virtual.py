@@ -21,6 +21,7 @@ import os
 import select
 import time
 import tty
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,7 +30,7 @@ import pymunk
 from hevo.evaluate import keyed
 from hevo.sim.kernel import SimParams
 from hevo.sim.tables import IR_MAX_CM, default_ir_table, ir_raw, raw_to_input
-from hevo.sim.world import AXLE, DT, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS, SampleBatch
+from hevo.sim.world import AXLE, DT, REGION_ADVANCE, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS, SampleBatch
 from hevo.tasks import TASKS
 
 IR8_DEG = (-17.0, -50.0, -90.0, -150.0, 150.0, 90.0, 50.0, 17.0)  # IR0..IR7
@@ -44,6 +45,7 @@ REOPEN_WAIT_S = 3.0  # how long a closed line may stay closed before the runner 
 class Outcome:
     cycles: int = 0
     status: str = "running"  # running, solved, wrong-way, collided
+    phase: int = 0  # the phase it ended in (a task in phases: the rescue's room 0, maze 1, return 2)
     collisions: int = 0
     final_dist: float = 0.0
     speeds: tuple[int, int] = (0, 0)
@@ -71,6 +73,15 @@ class VirtualEpuck:
         self.space.add(self.body, self.shape)
         self.walls = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ 1)
         self.shape.filter = pymunk.ShapeFilter(categories=1)
+        # the wheels drag the body through joints of bounded force from a kinematic control body (pymunk's
+        # top-down pattern): setting the body's velocity directly would override the contacts and let the
+        # robot drive through walls
+        self.control = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+        pivot = pymunk.PivotJoint(self.control, self.body, (0, 0), (0, 0))
+        pivot.max_bias, pivot.max_force = 0.0, 5.0  # N: 0.1 m/s within a sub-step
+        gear = pymunk.GearJoint(self.control, self.body, 0.0, 1.0)
+        gear.error_bias, gear.max_bias, gear.max_force = 0.0, 0.0, 0.2  # N m
+        self.space.add(self.control, pivot, gear)
         self.speeds = (0, 0)  # steps/s commanded
         self.out = Outcome()
         lights = b.lights[b.light_start[0] : b.light_start[1]]
@@ -78,6 +89,13 @@ class VirtualEpuck:
         self.light_state = [0] * len(lights)
         self.light_used = [False] * len(lights)
         self.last_cmd = time.monotonic()
+        # a task in phases (the rescue): region layer and waypoint per phase; the teammate, once found, trails
+        self.n_phases = int(b.n_phases[0])
+        self.goal = b.waypoints[0, 0]  # the goal itself in a single-phase task
+        self.teammate = b.teammate[0].astype(float).copy()
+        self.near_seen = self.near_lost = False
+        self.near_now = False
+        self.trail: deque[tuple[float, float]] = deque(maxlen=params.teammate_lag + 1)
 
     @classmethod
     def for_task(cls, task: str, seed: int = 0, config: int = 0) -> VirtualEpuck:
@@ -96,16 +114,20 @@ class VirtualEpuck:
         for _ in range(10):
             th = self.body.angle
             v = 0.5 * (vl + vr)
-            self.body.velocity = (v * math.cos(th), v * math.sin(th))
-            self.body.angular_velocity = (vr - vl) / AXLE
+            self.control.angle = th
+            self.control.velocity = (v * math.cos(th), v * math.sin(th))
+            self.control.angular_velocity = (vr - vl) / AXLE
             self.space.step(DT / 10)
             hit = hit or bool(self.space.shape_query(self.shape))
         self.out.cycles += 1
         if hit:
             self.out.collisions += 1
+        if self.params.teammate_lag > 0:
+            self.trail.append(tuple(self.body.position))
         self._update_outcome(hit)
 
     def _update_outcome(self, hit: bool) -> None:
+        """The kernel's end-of-cycle rules: collision, then the region under the robot in the current phase."""
         if self.out.status != "running":
             return
         b = self.batch
@@ -113,18 +135,23 @@ class VirtualEpuck:
         g = b.region_geom[0]
         i, j = int(math.floor((x - g[0]) / g[2])), int(math.floor((y - g[1]) / g[3]))
         nx, ny = b.region_shape[0]
+        layer = self.out.phase * nx * ny
         lab = (
             b.region_outside[0]
             if not (0 <= i < nx and 0 <= j < ny)
-            else b.region_labels[b.region_start[0] + j * nx + i]
+            else b.region_labels[b.region_start[0] + layer + j * nx + i]
         )
-        self.out.final_dist = float(math.hypot(x - b.goal[0, 0], y - b.goal[0, 1]))
-        if lab == REGION_GOAL:
+        advance = lab == REGION_ADVANCE or (self.near_now and self.out.phase == b.phase_on_near[0])
+        if hit and self.params.end_on_collision:
+            self.out.status = "collided"
+        elif advance and self.out.phase + 1 < self.n_phases:
+            self.out.phase += 1
+            self.goal = b.waypoints[0, self.out.phase]
+        elif lab == REGION_GOAL:
             self.out.status = "solved"
         elif lab == REGION_WRONG:
             self.out.status = "wrong-way"
-        elif hit and self.params.end_on_collision:
-            self.out.status = "collided"
+        self.out.final_dist = float(math.hypot(x - self.goal[0], y - self.goal[1]))
 
     def watchdog(self) -> None:
         if self.speeds != (0, 0) and time.monotonic() - self.last_cmd > WATCHDOG_S:
@@ -162,6 +189,27 @@ class VirtualEpuck:
             d = IR_MAX_CM * (1 - v)
             out.append(int(round(np.interp(d, t.distances_cm, t.avg))) if v > 0 else int(self.rng.integers(0, 6)))
         return out
+
+    def near(self) -> bool:
+        """The near-robot sensor (the kernel's): the teammate's centre within range; once seen and lost, off.
+
+        The e-puck has no such sensor (the paper pressed a key); the transfer check reads it from here."""
+        if math.isnan(self.teammate[0]):
+            return False
+        if self.near_seen and len(self.trail) == self.trail.maxlen:
+            self.teammate[:] = self.trail[0]  # the found teammate follows, teammate_lag cycles behind
+        self.near_now = False
+        if not self.near_lost:
+            x, y = self.body.position
+            if math.hypot(x - self.teammate[0], y - self.teammate[1]) <= self.params.near_range:
+                self.near_now = True
+                if not self.near_seen:
+                    self.near_seen = True
+                    self.trail.clear()
+                    self.trail.extend([tuple(self.teammate)] * self.trail.maxlen)
+            elif self.near_seen:
+                self.near_lost = True
+        return self.near_now
 
     def ambient(self) -> list[int]:
         p = self.params

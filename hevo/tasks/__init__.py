@@ -35,6 +35,7 @@ class Task:
     end_on_collision: ClassVar[bool] = True
     phases: ClassVar[tuple[str, ...]] = ()  # named phases of a sequential task (derived fitness)
     select_by: ClassVar[str] = "solve_rate"  # how post-evaluation picks a node's best run (or "fitness")
+    in_pymunk: ClassVar[bool] = True  # the virtual e-puck's world models this arena (hevo.robot.virtual)
 
     def __init__(self, options: Options | None = None):
         self.opts = options if options is not None else self.Opts()
@@ -255,6 +256,7 @@ class _TwoRooms(Task):
     single_room: ClassVar[bool] = False
     default_steps = 1000
     end_on_collision = False
+    in_pymunk = False  # doors, buttons, dust and the clean actuator are the batched simulator's only
 
     def _add(self, b, rng, cfg, n_rows):
         add_rooms_sample(
