@@ -48,12 +48,18 @@ class FakeRobot:
                 os.write(self.master, struct.pack("<16h", *prox, *ambient))
 
 
-def test_offboard_runs_logs_and_stops_the_motors(tmp_path):
+def logged_run(tmp_path, duration: float) -> tuple[FakeRobot, Path, str]:
+    """`hevo offboard` on a FakeRobot at 50 Hz for `duration` s with a log: the robot, the log, the output."""
     robot = FakeRobot()
     log = tmp_path / "run.jsonl"
-    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", robot.path, "--duration", "1.0", "--period",
-                                  "0.02", "--log", str(log)])  # fmt: skip
+    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", robot.path, "--duration", str(duration),
+                                  "--period", "0.02", "--log", str(log)])  # fmt: skip
     assert r.exit_code == 0, r.output
+    return robot, log, r.output
+
+
+def test_offboard_runs_logs_and_stops_the_motors(tmp_path):
+    robot, log, output = logged_run(tmp_path, 1.0)
     time.sleep(0.1)
     lines = [json.loads(x) for x in log.read_text().splitlines()]
     assert 30 <= len(lines) <= 55
@@ -63,7 +69,7 @@ def test_offboard_runs_logs_and_stops_the_motors(tmp_path):
     assert first["inputs"][1] > 0.4 and first["inputs"][2] > 0.4  # the lateral walls, through the inverted table
     assert any(s != (0, 0) for s in robot.speeds), "the tree drove the wheels"
     assert robot.speeds[-1] == (0, 0), "motors stopped on exit"
-    assert "motors stopped" in r.output
+    assert "motors stopped" in output
 
 
 def test_a_dropped_link_is_retried_then_ends_cleanly(tmp_path, monkeypatch):
@@ -90,22 +96,14 @@ def test_the_documented_log_line_has_the_logged_keys(tmp_path):
     import re
 
     doc = json.loads(re.search(r"```json\n(.*?)\n```", (ROOT / "docs" / "offboard.md").read_text(), re.S).group(1))
-    robot = FakeRobot()
-    log = tmp_path / "l.jsonl"
-    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", robot.path, "--duration", "0.2", "--period",
-                                  "0.02", "--log", str(log)])  # fmt: skip
-    assert r.exit_code == 0, r.output
+    _, log, _ = logged_run(tmp_path, 0.2)
     line = json.loads(log.read_text().splitlines()[0])
     assert set(doc) == set(line)
     assert line["prox"] == doc["prox"] and line["inputs"][:3] == doc["inputs"][:3]
 
 
 def test_replay_checks_a_log_against_its_tree_and_plots_it(tmp_path):
-    robot = FakeRobot()
-    log = tmp_path / "run.jsonl"
-    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", robot.path, "--duration", "0.6", "--period",
-                                  "0.02", "--log", str(log)])  # fmt: skip
-    assert r.exit_code == 0, r.output
+    _, log, _ = logged_run(tmp_path, 0.6)
     png = tmp_path / "run.png"
     r = CliRunner().invoke(main, ["replay", str(log), str(HYBRID), "--plot", str(png), "--json"])
     assert r.exit_code == 0, r.output
