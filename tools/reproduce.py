@@ -118,6 +118,16 @@ def root_outcomes(tree: Tree, res: Resolver, record: int):
     return subject, batch, ev
 
 
+def budget(tree: Tree) -> float:
+    """Control cycles that evolving every evolved node of the tree may simulate (episodes can end earlier)."""
+    total = 0.0
+    for spec in tree.nodes.values():
+        if isinstance(spec, NodeConfig):
+            ev = spec.evolution
+            total += float(ev.runs) * ev.generations * ev.population * ev.samples * spec.max_steps
+    return total
+
+
 def pct(v: float | None) -> str:
     return "—" if v is None else f"{100 * v:.1f} %"
 
@@ -239,8 +249,10 @@ def main() -> None:
                   f"{pct(m.get('completed'))} | 17 % (mean of runs) |")  # fmt: skip
         md.append(f"| hierarchical (Fig. 4) | {pct(r.get('left_room'))} | {pct(r.get('found_teammate'))} | "
                   f"{pct(r.get('completed'))} | 94 % (best run) |")  # fmt: skip
-        md.append("\nBoth at the same scale (runs, genomes, samples) and with the same budget of simulated control "
-                  "cycles at most (examples/monolithic/tree.yaml explains the count).")  # fmt: skip
+        bm, br = budget(trees["monolithic"]), budget(trees["rescue"])
+        md.append(f"\nEvolution budget in simulated control cycles at most (runs × generations × genomes × samples "
+                  f"× cycles per sample, summed over evolved nodes): monolithic {bm:.3g}, hierarchical {br:.3g} "
+                  f"(the monolithic baseline had {bm / br:.2f}× the hierarchy's).")  # fmt: skip
     args.report.parent.mkdir(parents=True, exist_ok=True)
     args.report.write_text("\n".join(md) + "\n")
     (args.report.with_suffix(".json")).write_text(json.dumps(summary, indent=1, default=float) + "\n")
