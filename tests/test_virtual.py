@@ -149,3 +149,16 @@ def test_the_other_protocols_drive_the_virtual_epuck_too(protocol):
     assert r.returncode == 0, r.stdout + r.stderr
     o = outcome(p)
     assert o["cycles"] > 50 and o["speeds"] == [0, 0]
+
+
+def test_the_found_teammate_trails_the_robot_when_only_speeds_arrive():
+    """Served over the line nobody reads the near-robot sensor; the world still senses it for the teammate."""
+    from hevo.robot.virtual import VirtualEpuck
+
+    robot = VirtualEpuck.for_task("return-to-room", seed=2)  # starts beside its teammate
+    start = robot.teammate.copy()
+    for _ in range(40):
+        robot.step(300, 300)
+    assert robot.near_seen
+    moved = float(((robot.teammate - start) ** 2).sum() ** 0.5)
+    assert moved > 0.02, "the teammate followed the robot's trail"

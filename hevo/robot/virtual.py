@@ -95,6 +95,7 @@ class VirtualEpuck:
         self.teammate = b.teammate[0].astype(float).copy()
         self.near_seen = self.near_lost = False
         self.near_now = False
+        self.near_cycle = -1  # the cycle near() last sensed in
         self.trail: deque[tuple[float, float]] = deque(maxlen=params.teammate_lag + 1)
 
     @classmethod
@@ -105,6 +106,8 @@ class VirtualEpuck:
     # ---- physics
     def step(self, left: int, right: int) -> None:
         """One control cycle with these wheel speeds (steps/s): 100 ms in 10 sub-steps."""
+        if self.near_cycle != self.out.cycles:  # served over the line, nobody read it: the world still needs it
+            self.near()
         self.speeds = (int(left), int(right))
         self.last_cmd = time.monotonic()
         noise = self.params.wheel_noise
@@ -194,6 +197,7 @@ class VirtualEpuck:
         """The near-robot sensor (the kernel's): the teammate's centre within range; once seen and lost, off.
 
         The e-puck has no such sensor (the paper pressed a key); the transfer check reads it from here."""
+        self.near_cycle = self.out.cycles
         if math.isnan(self.teammate[0]):
             return False
         if self.near_seen and len(self.trail) == self.trail.maxlen:
