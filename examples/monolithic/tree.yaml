@@ -2,9 +2,10 @@
 # functional incremental fitness f_monolithic (bonus 1, 3, 5 for leaving the room, finding the teammate and
 # bringing it back, plus a distance gradient towards the next point).
 #
-# Budget: the same scale as examples/rescue and the same number of simulated control cycles at most as all
-# seven rescue nodes together (sum over nodes of runs x generations x genomes x samples x cycles per sample
-# = 1.59e9): 110 generations of 3000-cycle samples.
+# Budget: the reduced scale of examples/rescue's reduced nodes (4 runs x 60 genomes x 20 samples), 110
+# generations of 3000-cycle samples: 1.58e9 simulated control cycles at most, as many as the whole rescue tree had
+# at that scale; docs/reproduction.md sets it against the shipped rescue tree's budget (runs x generations x
+# genomes x samples x cycles, summed over its evolved nodes).  Raising `generations` extends the runs.
 # Regenerate the shipped result (trained/): hevo evolve examples/monolithic/tree.yaml --from monolithic
 tree: monolithic
 root: monolithic

@@ -3,12 +3,15 @@
 # fitness (paper §5.2.3): in the room "Exit Room" is the valid choice, in the maze "Solve Maze", once the
 # teammate is found "Return to Room".
 #
-# Scale: the `defaults` below are a reduced scale that this repository's 2-core machine evolves in minutes
-# (docs/reproduction.md states it beside the paper's). Delete `defaults` for the paper's scale
-# (10 runs x 100 genomes x 50 samples per node).
+# Scale: the three maze primitives (Follow Wall, Turn Left, Turn Right) and Return to Room at the paper's scale
+# (10 runs x 100 genomes x 50 samples, 100 generations, 100 post-evaluation samples per configuration); the
+# other nodes at the reduced `defaults` below (Solve Maze with 6 runs of 100 generations).  docs/reproduction.md
+# states each node's scale beside the paper's.  Delete `defaults` and the per-node runs/population/samples for
+# the paper's scale everywhere.
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
-#   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve)
+#   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); about 65 min on
+#   this repository's 2-core machine.
 tree: rescue
 root: rescue
 results: trained
@@ -35,25 +38,29 @@ nodes:
     task: solve-maze
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
     children: [follow-wall, turn-left, turn-right]
-    evolution: {generations: 60}
+    evolution: {runs: 6, generations: 100}
   return-to-room:
     kind: evolved-arbitrator
     task: return-to-room
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     children: [follow-wall, turn-left, turn-right]
-    evolution: {generations: 40}
+    evolution: {runs: 10, population: 100, samples: 50, generations: 100}
+    posteval: {samples: 100}
   follow-wall:
     kind: evolved-primitive
     task: follow-wall
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
-    evolution: {generations: 40}
+    evolution: {runs: 10, population: 100, samples: 50, generations: 100}
+    posteval: {samples: 100}
   turn-left:
     kind: evolved-primitive
     task: turn-left
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
-    evolution: {generations: 60}
+    evolution: {runs: 10, population: 100, samples: 50, generations: 100}
+    posteval: {samples: 100}
   turn-right:
     kind: evolved-primitive
     task: turn-right
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
-    evolution: {generations: 60}
+    evolution: {runs: 10, population: 100, samples: 50, generations: 100}
+    posteval: {samples: 100}
