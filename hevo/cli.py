@@ -563,12 +563,14 @@ def replay(log_file, tree_file, plot_file, as_json) -> None:
     if tree_file:
         rp = result["replay"]
         if not as_json:
-            console.print(f"replayed with {tree_file}: {rp['matching']} of {rp['cycles']} cycles identical")
+            console.print(f"replayed with {escape(tree_file)}: {rp['matching']} of {rp['cycles']} cycles identical",
+                          soft_wrap=True)  # fmt: skip
         if rp["first_mismatch"] is not None:
             m = rp["first_mismatch"]
             console.print(
                 f"[bold red]differs[/] from cycle {m['cycle']}: logged {escape(m['logged']['active'])} "
-                f"{m['logged']['speeds']}, replayed {escape(m['replayed']['active'])} {m['replayed']['speeds']}"
+                f"{m['logged']['speeds']}, replayed {escape(m['replayed']['active'])} {m['replayed']['speeds']}",
+                soft_wrap=True,
             )
             sys.exit(1)
 

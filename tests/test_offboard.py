@@ -114,14 +114,16 @@ def test_replay_checks_a_log_against_its_tree_and_plots_it(tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     # the log of one tree does not replay as another's
     other = ROOT / "examples" / "tmaze-hybrid" / "tree.yaml"
-    r = CliRunner().invoke(main, ["replay", str(log), str(other)])
-    assert r.exit_code == 1 and "differs from cycle 1" in r.output
+    r = CliRunner().invoke(main, ["replay", str(log), str(other), "--json"])
+    assert r.exit_code == 1 and json.loads(r.output.splitlines()[0])["replay"]["first_mismatch"]["cycle"] == 1
     # a speed changed by hand is found at its cycle
     rows = [json.loads(x) for x in log.read_text().splitlines()]
     rows[4]["speeds"][0] += 1
     log.write_text("".join(json.dumps(x) + "\n" for x in rows))
-    r = CliRunner().invoke(main, ["replay", str(log), str(HYBRID)])
-    assert r.exit_code == 1 and f"{n - 1} of {n} cycles identical" in r.output and "differs from cycle 5" in r.output
+    r = CliRunner().invoke(main, ["replay", str(log), str(HYBRID), "--json"])
+    rp = json.loads(r.output.splitlines()[0])["replay"]
+    assert r.exit_code == 1 and rp["matching"] == n - 1 and rp["first_mismatch"]["cycle"] == 5
+    assert rp["first_mismatch"]["logged"]["speeds"][0] == rp["first_mismatch"]["replayed"]["speeds"][0] + 1
 
 
 def test_replay_bad_logs_name_the_line(tmp_path):
