@@ -160,7 +160,11 @@ def load_tree(path: str | Path, _seen: tuple[Path, ...] = ()) -> Tree:
                 spec = ReferenceConfig.model_validate(body)
             else:
                 spec = NodeConfig.model_validate(_deep_merge(head.defaults, body))
-                spec.make_task()
+                try:
+                    spec.make_task()
+                except ValidationError as exc:
+                    errors.append(format_errors(p, exc, lines, prefix=(*key, "task_options")))
+                    continue
         except ValidationError as exc:
             errors.append(format_errors(p, exc, lines, prefix=key))
             continue
