@@ -2,6 +2,8 @@
 
 The same integer operations as codegen/fixed.py's reference (a test checks the two agree bit for bit), on
 int64 arrays: `fixed_reset` and `fixed_step`, called by hevo.sim.kernel when it is given a quantised program.
+The arbitration rules themselves (which child, scripted behaviours and locking) are hevo.program's, shared with
+the float walker.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from codegen.fixed import (
     Y_SAT,
     FixedProgram,
 )
-from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
+from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE, choose_child, script_tick
 
 _OPTS = dict(cache=True, error_model="numpy")
 
@@ -126,15 +128,7 @@ def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, ist, ny, out, jbot):
             c = nodes[n, F_NOUT]
             o0 = nodes[n, F_OOFF]
             slot = nodes[n, F_ISTATE]
-            if locked:
-                choice = ist[slot]
-            else:
-                choice = 0
-                best = o[o0]
-                for i in range(1, c):
-                    if o[o0 + i] > best:
-                        best = o[o0 + i]
-                        choice = i
+            choice = choose_child(o, o0, c, locked, ist[slot])
             _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, ny, jbot)
             child = links[nodes[n, F_CHILD] + choice]
             if choice != ist[slot]:
@@ -159,21 +153,9 @@ def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, ist, ny, out, jbot):
                 out[0] = ONE // 2
                 out[1] = ONE // 2
             else:
-                s = nodes[n, F_ISTATE]
-                seg = ist[s]
-                q = p0 + 1 + 3 * seg
+                q = script_tick(prm, p0, ist, nodes[n, F_ISTATE], n, nodes[n, F_LOCKING] != 0)
                 out[0] = prm[q]
                 out[1] = prm[q + 1]
-                if nodes[n, F_LOCKING] != 0:
-                    ist[0] = n
-                ist[s + 1] += 1
-                if ist[s + 1] >= prm[q + 2]:
-                    ist[s] = seg + 1
-                    ist[s + 1] = 0
-                    if ist[s] >= prm[p0]:
-                        ist[s] = 0
-                        if ist[0] == n:
-                            ist[0] = -1
             return n
         else:
             _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, ny, jbot)

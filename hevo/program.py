@@ -158,6 +158,45 @@ def compile_program(root: Node) -> Program:
 # ---------------------------------------------------------------- stepping (numba; the C mirrors this)
 
 
+# The arbitration rules, shared by the float walker below and the fixed-point one (codegen/fixed_nb.py); the
+# generated C spells the same rules out (codegen/templates/tree.c.j2), and tests hold all three together bit for bit.
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def choose_child(outputs, o0, c, locked, held):
+    """The child an arbitrator hands control to: the one it holds while a preprogrammed behaviour has locked
+    control, else the first maximum of its previous-step outputs `outputs[o0:o0 + c]` (floats or Q12)."""
+    if locked:
+        return held
+    choice = 0
+    best = outputs[o0]
+    for i in range(1, c):
+        if outputs[o0 + i] > best:
+            best = outputs[o0 + i]
+            choice = i
+    return choice
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def script_tick(params, p0, ist, s, n, locking):
+    """One cycle of a scripted preprogrammed behaviour (params: n_segments, then left, right, steps per
+    segment): returns the index of this cycle's (left, right) in `params`.  A locking script holds control
+    (`ist[0] = n`) until its last segment ends, then rewinds and releases it."""
+    seg = ist[s]
+    q = p0 + 1 + 3 * seg
+    if locking:
+        ist[0] = n
+    ist[s + 1] += 1
+    if ist[s + 1] >= int(params[q + 2]):
+        ist[s] = seg + 1
+        ist[s + 1] = 0
+        if ist[s] >= int(params[p0]):
+            ist[s] = 0
+            if ist[0] == n:
+                ist[0] = -1
+    return q
+
+
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
 def _reset_node(nodes, params, n, fs, ist):
     k = nodes[n, K_KIND]
@@ -226,21 +265,9 @@ def _step_preprogrammed(nodes, links, params, n, ist, sv, wheels):
         wheels[1] = 0.5
         return
     # PP_SCRIPT: params: n_segments, then (left, right, steps) per segment
-    s = nodes[n, K_ISTATE]
-    seg = ist[s]
-    q = p0 + 1 + 3 * seg
+    q = script_tick(params, p0, ist, nodes[n, K_ISTATE], n, nodes[n, K_LOCKING] != 0)
     wheels[0] = params[q]
     wheels[1] = params[q + 1]
-    if nodes[n, K_LOCKING] != 0:
-        ist[0] = n
-    ist[s + 1] += 1
-    if ist[s + 1] >= int(params[q + 2]):
-        ist[s] = seg + 1
-        ist[s + 1] = 0
-        if ist[s] >= int(params[p0]):  # script done: release the lock and rewind
-            ist[s] = 0
-            if ist[0] == n:
-                ist[0] = -1
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
@@ -255,16 +282,7 @@ def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
             c = nodes[n, K_NOUT]
             b = nodes[n, K_NHID]
             slot = nodes[n, K_ISTATE]
-            if locked:
-                choice = ist[slot]
-            else:
-                o0 = nodes[n, K_FSTATE] + 3 * b
-                choice = 0
-                best = fs[o0]
-                for i in range(1, c):
-                    if fs[o0 + i] > best:
-                        best = fs[o0 + i]
-                        choice = i
+            choice = choose_child(fs, nodes[n, K_FSTATE] + 3 * b, c, locked, ist[slot])
             _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot)
             child = links[nodes[n, K_CHILD] + choice]
             if choice != ist[slot]:
