@@ -245,7 +245,8 @@ def select_node(res: Resolver, name: str) -> dict:
     states = [load_run(out, r) for r in range(spec.evolution.runs)]
     if any(s is None or s.generation < spec.evolution.generations for s in states):
         raise ConfigError(f"{out}: not every run of {name!r} has finished; evolve it first")
-    pe = posteval_subject(subject, out)
+    # the node's own runs only: a tree whose `runs` was lowered keeps its further runs' directories
+    pe = posteval_subject(subject, out, runs=list(range(spec.evolution.runs)))
     best = pe["best_run"]
     genome = states[best].best_genome
     layout = [len(spec.inputs), spec.hidden, spec.n_outputs]

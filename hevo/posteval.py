@@ -43,11 +43,12 @@ def posteval(out: Path, samples: int | None = None) -> dict:
     return posteval_subject(Subject.primitive(load_node_dir(out)), out, samples)
 
 
-def posteval_subject(subject: Subject, out: Path, samples: int | None = None) -> dict:
-    """Score every finished-or-not run in `out`; write OUT/posteval.json and return the same object."""
+def posteval_subject(subject: Subject, out: Path, samples: int | None = None, runs: list[int] | None = None) -> dict:
+    """Score `runs` (default: every finished-or-not run in `out`); write OUT/posteval.json and return it."""
     node, task = subject.config, subject.task
     per_config = samples if samples is not None else node.posteval.samples
-    runs = sorted(int(p.name[4:]) for p in out.glob("run-[0-9][0-9]") if (p / "checkpoint.npz").exists())
+    if runs is None:
+        runs = sorted(int(p.name[4:]) for p in out.glob("run-[0-9][0-9]") if (p / "checkpoint.npz").exists())
     if not runs:
         raise ConfigError(f"{out}: no run has finished a generation yet; run `hevo evolve` first")
     batch = posteval_samples(subject, per_config)

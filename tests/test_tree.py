@@ -213,3 +213,14 @@ def test_docs_examples_load_and_match_what_evolve_writes(tmp_path):
     evolve_tree(load_tree(p), only="left")
     real = json.loads((tmp_path / "trained" / "left.json").read_text())
     assert set(doc) == set(real)
+
+
+def test_lowering_runs_selects_among_the_first_runs_only(tmp_path):
+    two = TREE.replace("runs: 1,", "runs: 2,")
+    p = write(tmp_path, two)
+    assert evolve_tree(load_tree(p), only="left") == ["left"]
+    p.write_text(TREE)  # runs: 1 again; run 1's directory stays in the same work directory
+    assert states(p)["left"] == "stale"
+    assert evolve_tree(load_tree(p), only="left") == ["left"]
+    r = json.loads((tmp_path / "trained" / "left.json").read_text())
+    assert r["run"] == 0 and [s["run"] for s in r["posteval"]["runs"]] == [0]
