@@ -154,3 +154,17 @@ def test_return_to_room_starts_at_an_arm_end_with_the_teammate():
         assert abs(abs(batch.start[k, 0]) - 3 * batch.region_geom[k, 2]) <= 0.05 + 1e-9
         assert -np.pi <= batch.start[k, 2] <= np.pi
         assert batch.light_start[k + 1] == batch.light_start[k]  # no lights on the way back
+
+
+@pytest.mark.parametrize("heading", ["out", "in", "both"])
+def test_return_to_room_start_heading(heading):
+    T = TASKS["return-to-room"]
+    batch = T(T.Opts(start_heading=heading)).samples([keyed(4, 2, k) for k in range(40)], [k % 4 for k in range(40)])
+    # out of an arm end is towards the crossing corridor: down from the upper arms, up from the lower ones
+    out = np.where(batch.start[:, 1] > 0, -np.pi / 2, np.pi / 2)
+    off = np.degrees(np.angle(np.exp(1j * (batch.start[:, 2] - out))))
+    facing_out = np.abs(off) <= 20 + 1e-9
+    facing_in = np.abs(np.abs(off) - 180) <= 20 + 1e-9
+    assert (facing_out | facing_in).all()
+    want = {"out": facing_out.all(), "in": facing_in.all(), "both": facing_out.any() and facing_in.any()}
+    assert want[heading]

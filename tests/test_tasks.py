@@ -94,3 +94,46 @@ def test_exit_room_is_found_by_driving_through_the_exit():
     assert out.status[0] == REACHED_GOAL
     assert t.solved(out)[0]
     assert t.fitness(out, b, 1000)[0] > 5.0
+
+
+@pytest.mark.parametrize("name", ["turn-left", "turn-right"])
+def test_turn_approach_starts_the_robot_close_to_its_turn_and_free(name):
+    T = TASKS[name]
+    seeds, cfgs = [keyed(6, 0, k) for k in range(45)], [k % 15 for k in range(45)]
+    base = T().samples(seeds, cfgs)
+    near = T(T.Opts(turn_approach=[0.05, 0.25])).samples(seeds, cfgs)
+    assert np.allclose(near.start[:, 2], base.start[:, 2])  # the heading is the file's
+    moved = 0
+    for k in range(near.size):
+        conf = T().configs[cfgs[k]]
+        cells = conf.maze.cells[list(conf.maze.paths[conf.path])]
+        d = cells[1] - cells[0]
+        turn = next((i for i in range(1, len(cells) - 1) if not np.array_equal(cells[i + 1] - cells[i], d)), None)
+        step = near.start[k, :2] - base.start[k, :2]
+        if turn is None:
+            assert np.allclose(step, 0)  # starts at its turn (or never turns): the file's start
+            continue
+        moved += 1
+        # along the approach; the jitter-free start would lie 5-25 cm before the turn cell's centre
+        assert np.allclose(step - np.dot(step, d) * d, 0) and np.dot(step, d) >= -1e-12
+        s = near.region_geom[k, 2]
+        before = np.dot(cells[turn] * s - (near.start[k, :2] - (base.start[k, :2] - cells[0] * s)), d)
+        assert 0.05 - 1e-9 <= before <= 0.25 + 1e-9
+        x, y, _ = near.start[k]
+        for r in near.rects[near.rect_start[k] : near.rect_start[k + 1]]:
+            cx, cy = np.clip(x, r[0], r[2]), np.clip(y, r[1], r[3])
+            assert np.hypot(x - cx, y - cy) >= ROBOT_RADIUS
+    assert moved >= 20
+
+
+def test_a_maze_entry_may_name_one_path():
+    T = TASKS["turn-left"]
+    task = T(T.Opts(mazes=["leftturn2:0", "leftturn3", "inverse0:1"]))
+    assert [(c.maze.name, c.path) for c in task.configs] == [
+        ("leftturn2", 0),
+        ("leftturn3", 0),
+        ("leftturn3", 1),
+        ("inverse0", 1),
+    ]
+    with pytest.raises(ValueError, match=r"'leftturn2:7': maze 'leftturn2' has 2 path\(s\)"):
+        T(T.Opts(mazes=["leftturn2:7"]))

@@ -124,6 +124,10 @@ def test_cli_status_and_evolve(tmp_path, monkeypatch):
         (("tree: small", "tree: small\ncolour: red"), r":2: colour: unknown key"),
         (("task: turn-left", "task: turn-left\n    task_options: {end_on_collision: 3}"),
          r":\d+: nodes.left.task_options.end_on_collision: Input should be a valid boolean"),
+        (("task: turn-left", "task: turn-left\n    task_options: {mazes: [\"leftturn2:7\"]}"),
+         r":\d+: nodes.left.task_options.mazes: 'leftturn2:7': maze 'leftturn2' has 2 path"),
+        (("task: turn-left", "task: turn-left\n    task_options: {turn_approach: [0.1]}"),
+         r":\d+: nodes.left.task_options.turn_approach: List should have at least 2 items"),
     ],
 )  # fmt: skip
 def test_bad_trees_name_file_line_and_key(tmp_path, edit, pattern):

@@ -49,8 +49,8 @@ PAPER = {
     },
     "rescue": {
         "exit-room": "2 of 10 runs > 90 %",
-        "turn-left": "mean 55 %",
-        "turn-right": "mean 65 %",
+        "turn-left": "mean 55 % in its 10 mazes (hevo's: their turning paths and 2 side-branch mazes, late starts)",
+        "turn-right": "mean 65 % (mazes as Turn Left's)",
         "rescue": "best 94 %, 7 of 10 runs > 89 %; real robot 22 / 24",
     },
     "monolithic": {"monolithic": "left the room 92 %, correct maze exit 51 %, whole task 17 % (mean of runs)"},

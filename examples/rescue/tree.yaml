@@ -3,11 +3,21 @@
 # fitness (paper §5.2.3): in the room "Exit Room" is the valid choice, in the maze "Solve Maze", once the
 # teammate is found "Return to Room".
 #
-# Scale: the three maze primitives (Follow Wall, Turn Left, Turn Right) and Return to Room at the paper's scale
-# (10 runs x 100 genomes x 50 samples, 100 generations, 100 post-evaluation samples per configuration); the
-# other nodes at the reduced `defaults` below (Solve Maze with 6 runs of 100 generations).  docs/reproduction.md
+# Scale: the three maze primitives (Follow Wall, Turn Left, Turn Right) at the paper's scale (10 runs x 100
+# genomes x 50 samples, 100 generations, 100 post-evaluation samples per configuration); Solve Maze and Return
+# to Room at the paper's population and samples with 6 runs; the main arbitrator with 10 runs and Exit Room at
+# the reduced `defaults` below.  docs/reproduction.md
 # states each node's scale beside the paper's.  Delete `defaults` and the per-node runs/population/samples for
 # the paper's scale everywhere.
+#
+# The turns: Return to Room's arbitrator can choose a turn only once it senses the junction's opening, so the
+# turn it chooses starts (is reset) at the junction itself, and every junction on the way back has a side
+# opening beside a straight way on.  Turns evolved in the paper's ten mazes as they are failed there (Return to
+# Room 26.8 % over them, 81.5 % over the preprogrammed turns): two of those mazes' paths go straight past the
+# opening or turn the other way, so "turn left" was ambiguous at exactly such junctions, and the robot always
+# started a cell or two before the turn.  So the turns are evolved on the paths that turn (or start in the
+# junction), plus the two `inverse` mazes' turns into a side opening, starting 5-25 cm before the turn's cell
+# centre (`turn_approach`).
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); about 65 min on
@@ -27,7 +37,7 @@ nodes:
     children: [exit-room, solve-maze, return-to-room]
     fitness: derived
     valid: {room: [exit-room], maze: [solve-maze], return: [return-to-room]}
-    evolution: {generations: 40}
+    evolution: {runs: 10, generations: 40}
   exit-room:
     kind: evolved-primitive
     task: exit-room
@@ -38,13 +48,14 @@ nodes:
     task: solve-maze
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
     children: [follow-wall, turn-left, turn-right]
-    evolution: {runs: 6, generations: 100}
+    evolution: {runs: 6, population: 100, samples: 50, generations: 100}
+    posteval: {samples: 100}
   return-to-room:
     kind: evolved-arbitrator
     task: return-to-room
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     children: [follow-wall, turn-left, turn-right]
-    evolution: {runs: 10, population: 100, samples: 50, generations: 100}
+    evolution: {runs: 6, population: 100, samples: 50, generations: 100}
     posteval: {samples: 100}
   follow-wall:
     kind: evolved-primitive
@@ -55,12 +66,19 @@ nodes:
   turn-left:
     kind: evolved-primitive
     task: turn-left
+    task_options:
+      mazes: &turn-mazes [leftturn0, leftturn1, "leftturn2:0", leftturn3, leftturn4, leftturn5, leftturn6,
+                          "leftturn7:0", leftturn8, leftturn9, "inverse0:0", "inverse2:0"]
+      turn_approach: [0.05, 0.25]
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     evolution: {runs: 10, population: 100, samples: 50, generations: 100}
     posteval: {samples: 100}
   turn-right:
     kind: evolved-primitive
     task: turn-right
+    task_options:
+      mazes: *turn-mazes
+      turn_approach: [0.05, 0.25]
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     evolution: {runs: 10, population: 100, samples: 50, generations: 100}
     posteval: {samples: 100}

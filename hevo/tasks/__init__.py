@@ -7,7 +7,7 @@ configuration k mod n, and post-evaluation runs N samples of every configuration
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Annotated, ClassVar
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -20,6 +20,8 @@ from hevo.tasks.maze import add_maze_sample, load_maze, maze_configs
 from hevo.tasks.rescue import PHASES, add_rescue_sample
 from hevo.tasks.room import add_room_sample
 from hevo.tasks.rooms import PATTERNS, add_rooms_sample
+
+Range = Annotated[list[float], Field(min_length=2, max_length=2)]
 
 
 class Options(BaseModel):
@@ -94,7 +96,11 @@ class MazeTask(Task):
         return len(self.configs)
 
     def _add(self, b, rng, cfg, n_rows):
-        add_maze_sample(b, self.configs[cfg], rng, cfg=cfg, n_ir_rows=n_rows, off_path_is_wrong=self.off_path_is_wrong)
+        approach = getattr(self.opts, "turn_approach", None)
+        add_maze_sample(
+            b, self.configs[cfg], rng, cfg=cfg, n_ir_rows=n_rows, off_path_is_wrong=self.off_path_is_wrong,
+            approach=tuple(approach) if approach is not None else None,
+        )  # fmt: skip
 
     def fitness(self, out, batch, max_steps):
         return f_maze(out, batch.goal_dist[out.sample], max_steps)
@@ -118,11 +124,17 @@ class SolveMaze(MazeTask):
 LEFT_TURN_MAZES = [f"leftturn{i}" for i in range(10)]
 
 
+class TurnOpts(_maze_opts(LEFT_TURN_MAZES)):
+    # the start this far (m, a range) before the first turn's cell centre, on the straight approach (None: the
+    # maze file's start): a parent arbitrator chooses a turn only once it senses the opening
+    turn_approach: Range | None = None
+
+
 class TurnLeft(MazeTask):
     """Ten small mazes whose paths turn left, some with hard starting poses (paper §5.2.2)."""
 
     name = "turn-left"
-    Opts = _maze_opts(LEFT_TURN_MAZES)
+    Opts = TurnOpts
     default_steps = 300
 
 
@@ -130,7 +142,7 @@ class TurnRight(MazeTask):
     """The mirror images of the Turn Left mazes."""
 
     name = "turn-right"
-    Opts = _maze_opts(LEFT_TURN_MAZES)
+    Opts = TurnOpts
     default_steps = 300
     mirror = True
 
@@ -142,9 +154,6 @@ class FollowWall(MazeTask):
     Opts = _maze_opts([f"corridor{i}" for i in range(4)])
     default_steps = 400
     off_path_is_wrong = False
-
-
-Range = Annotated[list[float], Field(min_length=2, max_length=2)]
 
 
 class ExitRoomOpts(Options):
@@ -209,6 +218,7 @@ class _RescueArena(Task):
         add_rescue_sample(
             b, self.maze, cfg, rng, cfg=cfg, n_ir_rows=n_rows, mode=self.mode, side=tuple(o.side),
             box_side=tuple(o.box_side), three_boxes_above=o.three_boxes_above,
+            start_heading=getattr(o, "start_heading", "any"),
         )  # fmt: skip
 
 
@@ -228,11 +238,18 @@ class Rescue(_RescueArena):
         return f_monolithic(out, batch.waypoint_dist[out.sample], len(self.phases))
 
 
+class ReturnToRoomOpts(RescueOpts):
+    # out: facing out of the arm (the paper's inversetmaze0 file); in: facing its dead end, as the robot meets
+    # its teammate in the whole rescue; both: either, at random; any: a uniform heading
+    start_heading: Literal["out", "in", "both", "any"] = "any"
+
+
 class ReturnToRoom(_RescueArena):
     """Paper §5.2.3: from the end of one of the four arms back to the room, the teammate in tow; f_maze with the
     room as destination (4 configurations, one per arm)."""
 
     name = "return-to-room"
+    Opts = ReturnToRoomOpts
     default_steps = 1000
 
     def fitness(self, out, batch, max_steps):

@@ -152,14 +152,20 @@ class MazeConfig:
 
 
 def maze_configs(names: list[str], mirror: bool = False) -> list[MazeConfig]:
+    """One configuration per path of each maze; `NAME:K` takes only path K (0-based) of maze NAME."""
     out = []
-    for name in names:
+    for entry in names:
+        name, _, k = entry.rpartition(":")
+        if not (name and k.isdigit()):
+            name, k = entry, ""
         m = load_maze(name)
         if not m.paths:
             raise MazeFileError(f"maze {name!r} has no S line (sample path), so it cannot define a maze task")
+        if k and int(k) >= len(m.paths):
+            raise MazeFileError(f"{entry!r}: maze {name!r} has {len(m.paths)} path(s), numbered from 0")
         if mirror:
             m = m.mirrored()
-        out.extend(MazeConfig(m, i) for i in range(len(m.paths)))
+        out.extend(MazeConfig(m, i) for i in ([int(k)] if k else range(len(m.paths))))
     return out
 
 
@@ -171,8 +177,13 @@ def add_maze_sample(
     cfg: int,
     n_ir_rows: int,
     off_path_is_wrong: bool,
+    approach: tuple[float, float] | None = None,
 ) -> None:
-    """Randomise one sample of a maze configuration and append it to the builder."""
+    """Randomise one sample of a maze configuration and append it to the builder.
+
+    `approach` (m, a range) moves the start along the path's straight approach to that distance before the
+    centre of its first turn's cell (never further back than the file's start): a behaviour arbitrator can
+    choose a turn only once it senses the opening, so the turn starts (is reset) close to the junction."""
     m = conf.maze
     path = m.paths[conf.path]
     s = CELL + rng.uniform(-CELL_JITTER, CELL_JITTER)
@@ -186,6 +197,13 @@ def add_maze_sample(
     c1 = m.cells[path[1]].astype(float)
     heading = np.arctan2(*(c1 - c0)[::-1]) + np.radians(rng.uniform(-HEADING_JITTER_DEG, HEADING_JITTER_DEG))
     sx, sy = c0 * s + rng.uniform(-START_JITTER, START_JITTER, size=2)
+    if approach is not None:
+        d = c1 - c0
+        steps = range(1, len(path) - 1)
+        turn = next((i for i in steps if not np.array_equal(m.cells[path[i + 1]] - m.cells[path[i]], d)), None)
+        if turn is not None:  # paths that start at their turn (or never turn) keep the file's start
+            back = min(rng.uniform(*approach), turn * s)
+            sx, sy = sx + (turn * s - back) * d[0], sy + (turn * s - back) * d[1]
     goal = m.cells[path[-1]] * s
     # region map over the cells' bounding box
     lo = m.cells.min(axis=0)

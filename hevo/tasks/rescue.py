@@ -27,7 +27,7 @@ from hevo.sim.world import (
     SampleBuilder,
     sensor_personality,
 )
-from hevo.tasks.maze import CELL, CELL_JITTER, START_JITTER, WALL, Maze
+from hevo.tasks.maze import CELL, CELL_JITTER, HEADING_JITTER_DEG, START_JITTER, WALL, Maze
 from hevo.tasks.room import _overlaps
 
 PHASES = ("room", "maze", "return")
@@ -54,6 +54,7 @@ def add_rescue_sample(
     side: tuple[float, float] = (1.0, 1.2),
     box_side: tuple[float, float] = (0.05, 0.2),
     three_boxes_above: float = 1.1,
+    start_heading: str = "any",
 ) -> None:
     """One sample of the rescue (`mode="rescue"`) or of Return to Room (`mode="return"`) on `path` of `m`."""
     s = CELL + rng.uniform(-CELL_JITTER, CELL_JITTER)
@@ -127,10 +128,19 @@ def add_rescue_sample(
         labels, waypoints, phase_on_near = layers, [exit_pt, teammate, exit_pt], 1
         goal, goal_dist = exit_pt, float(np.hypot(exit_pt[0] - px, exit_pt[1] - py))
     elif mode == "return":
-        # at the end of the arm, any heading
+        # at the end of the arm: facing out of it (the paper's inversetmaze0 file), into its dead end (as the
+        # robot meets its teammate in the whole rescue), or any heading
         end = m.cells[goal_cell].astype(float)
         px, py = end * s + rng.uniform(-START_JITTER, START_JITTER, size=2)
-        start = (px, py, rng.uniform(-np.pi, np.pi))
+        if start_heading == "any":
+            heading = rng.uniform(-np.pi, np.pi)
+        else:
+            out = m.cells[cells[-2]] - m.cells[goal_cell]
+            jitter = np.radians(rng.uniform(-HEADING_JITTER_DEG, HEADING_JITTER_DEG))
+            heading = float(np.arctan2(out[1], out[0])) + jitter
+            if start_heading == "in" or (start_heading == "both" and rng.integers(0, 2)):
+                heading += np.pi
+        start = (px, py, heading)
         teammate = (px, py)  # already found: it follows from the first cycle
         labels, waypoints, phase_on_near = layers[2], [exit_pt], -1
         goal, goal_dist = exit_pt, float(np.hypot(exit_pt[0] - px, exit_pt[1] - py))
