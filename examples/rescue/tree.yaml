@@ -20,8 +20,8 @@
 # centre (`turn_approach`).
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
-#   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); about 65 min on
-#   this repository's 2-core machine.
+#   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
+#   results took 126 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
 tree: rescue
 root: rescue
 results: trained
