@@ -178,12 +178,22 @@ class NodeConfig(_Strict):
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
 
+class _DuplicateKey(Exception):
+    def __init__(self, path: tuple, line: int, first: int) -> None:
+        self.path, self.line, self.first = path, line, first
+
+
 def _line_map(node: yaml.Node, path: tuple = (), out: dict | None = None) -> dict[tuple, int]:
-    """Line (1-based) of every key path in a composed YAML document."""
+    """Line (1-based) of every key path in a composed YAML document.  Raises _DuplicateKey for a key given twice
+    in one mapping: PyYAML would silently keep the last, so half of what the user wrote would be ignored."""
     out = {} if out is None else out
     if isinstance(node, yaml.MappingNode):
+        seen: dict = {}
         for k, v in node.value:
             p = (*path, k.value)
+            if k.value in seen and k.value != "<<":
+                raise _DuplicateKey(p, k.start_mark.line + 1, seen[k.value])
+            seen[k.value] = k.start_mark.line + 1
             out[p] = k.start_mark.line + 1
             _line_map(v, p, out)
     elif isinstance(node, yaml.SequenceNode):
@@ -209,7 +219,12 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[tuple, int]]:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}" if mark else ""
         raise ConfigError(f"{p}{where}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
-    return data, (_line_map(root) if root is not None else {})
+    try:
+        lines = _line_map(root) if root is not None else {}
+    except _DuplicateKey as dup:
+        key = ".".join(str(x) for x in dup.path)
+        raise ConfigError(f"{p}:{dup.line}: {key}: key given twice (first at line {dup.first}); keep one") from None
+    return data, lines
 
 
 def _explain(err: dict) -> str:

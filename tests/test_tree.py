@@ -122,6 +122,8 @@ def test_cli_status_and_evolve(tmp_path, monkeypatch):
          r"nodes.back.inputs: unknown sensor 'ir_up'"),
         (("hidden: 2", "hidden: many"), r":\d+: nodes.top.hidden: Input should be a valid integer"),
         (("tree: small", "tree: small\ncolour: red"), r":2: colour: unknown key"),
+        (("task: solve-maze", "task: solve-maze\n    task: rescue"),
+         r":\d+: nodes.top.task: key given twice \(first at line \d+\)"),
         (("task: turn-left", "task: turn-left\n    task_options: {end_on_collision: 3}"),
          r":\d+: nodes.left.task_options.end_on_collision: Input should be a valid boolean"),
         (("task: turn-left", "task: turn-left\n    task_options: {mazes: [\"leftturn2:7\"]}"),
