@@ -85,6 +85,18 @@ class Program:
     def size(self) -> int:
         return self.nodes.shape[0]
 
+    def active_shares(self, leaves: np.ndarray) -> dict[str, float]:
+        """Share of recorded control cycles in which each child of the root held control, from a recording's
+        active-leaf log (-1 after an episode ended): shows which sub-controllers an arbitrator actually uses."""
+        kids = self.links[self.nodes[0, K_CHILD] : self.nodes[0, K_CHILD] + self.nodes[0, K_NOUT]]
+        if self.nodes[0, K_KIND] != KIND_ARBITRATOR:
+            return {}
+        live = leaves[leaves >= 0]
+        n = max(live.size, 1)
+        return {
+            self.names[k].split("/")[1]: float(((live >= k) & (live < self.nodes[k, K_END])).sum() / n) for k in kids
+        }
+
     def with_genome(self, genome: np.ndarray) -> np.ndarray:
         """The parameter array with `genome` written into the evolving node's block."""
         p = self.params.copy()

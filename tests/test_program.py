@@ -135,6 +135,15 @@ def test_depth_two_resets_the_inner_arbitrator_and_a_deep_lock_holds_every_level
     assert got[8:] == ["root/fw", "root/inner/a"]
 
 
+def test_active_shares_count_the_cycles_under_each_child_of_the_root():
+    inner = arbitrator([constant("a", 0.6), script(3, "turn")], name="inner")
+    prog = compile_program(arbitrator([constant("fw", 0.9), inner], name="root"))
+    row = {n: i for i, n in enumerate(prog.names)}
+    leaves = np.array([row["root/fw"]] * 2 + [row["root/inner/a"], row["root/inner/turn"]] * 3 + [-1] * 4)
+    assert prog.active_shares(leaves) == {"fw": 0.25, "inner": 0.75}
+    assert compile_program(constant("fw", 0.9)).active_shares(leaves) == {}
+
+
 def test_compile_rejects_two_evolving_nodes_and_one_child_arbitrators():
     a = Node("a", KIND_PRIMITIVE, [0], 2)
     b = Node("b", KIND_PRIMITIVE, [0], 2)

@@ -25,5 +25,9 @@ def test_reproduce_smoke_scale_writes_report_and_images(tmp_path):
     assert "Monolithic against hierarchical" in text
     summary = json.loads(report.with_suffix(".json").read_text())
     assert 0.0 <= summary["rescue"]["completed"] <= 1.0
+    shares = summary["rescue"]["child_shares"]
+    assert set(shares) == {"rescue", "solve-maze", "return-to-room"}
+    assert set(shares["rescue"]) == {"exit-room", "solve-maze", "return-to-room"}
+    assert abs(sum(shares["rescue"].values()) - 1.0) < 1e-9
     assert set(summary["cleaning"]["fitness_by_config"]) == {"1:0", "3:1", "1:1", "1:3", "0:1"}
     assert (tmp_path / "work" / "reproduce-smoke" / "rescue" / "trained" / "rescue.json").exists()

@@ -118,6 +118,16 @@ def root_outcomes(tree: Tree, res: Resolver, record: int):
     return subject, batch, ev
 
 
+def child_shares(tree: Tree, res: Resolver, name: str, per_config: int = 10) -> dict[str, float]:
+    """Share of control cycles each child of an evolved arbitrator held, its selected controller on a few of
+    its own post-evaluation samples: which sub-controllers it actually uses, and how."""
+    subject = res.subject(name)
+    batch = posteval_samples(subject, per_config)
+    genome = np.asarray(read_result(tree, name)["genome"])[None, :]
+    ev = evaluate(subject, genome, batch, record=batch.size)
+    return subject.program.active_shares(ev.recording.leaves)
+
+
 def budget(tree: Tree) -> float:
     """Control cycles that evolving every evolved node of the tree may simulate (episodes can end earlier)."""
     total = 0.0
@@ -154,6 +164,12 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
             f"{r['best_fitness']:.2f} / {r['mean_fitness']:.2f} | {secs} | {paper} |"
         )
     md.append(f"\nEvolution wall time of the whole tree on this machine: {total / 60:.1f} min.\n")
+    shares = {r["node"]: child_shares(tree, res, r["node"]) for r in rows if r["kind"] == "evolved-arbitrator"}
+    if shares:
+        md.append("Share of control cycles each child held (each arbitrator's selected controller, 10 samples per "
+                  "configuration of its own task):\n")  # fmt: skip
+        md.extend(f"- {n}: " + ", ".join(f"{c} {pct(v)}" for c, v in sh.items()) for n, sh in shares.items())
+        md.append("")
     evolved = {r["node"]: r["history"] for r in rows if "history" in r}
     plots.fitness_trajectories(evolved, images / f"{name}-fitness.png")
     plots.boxplot({r["node"]: r["rates"] * 100 for r in rows if "rates" in r}, images / f"{name}-solve-rates.png",
@@ -191,7 +207,8 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
     md.append(f"![fitness trajectories]({images.name}/{name}-fitness.png)\n")
     md.append(f"![post-evaluation of every run]({images.name}/{name}-solve-rates.png)\n")
     md.append(f"![trajectories]({images.name}/{name}-trajectories.png)\n")
-    return {"rows": [{k: v for k, v in r.items() if k not in ("history", "rates", "fits")} for r in rows], **extra}
+    return {"rows": [{k: v for k, v in r.items() if k not in ("history", "rates", "fits")} for r in rows],
+            "child_shares": shares, **extra}  # fmt: skip
 
 
 def main() -> None:
