@@ -20,6 +20,11 @@ EXIT_BAD_INPUT = 2
 console = Console(stderr=True)
 
 
+def _name_column(table: Table, tree) -> None:
+    """The node column, never wrapped or cut: on a narrow terminal the other columns give way."""
+    table.add_column("node", no_wrap=True, min_width=max(len(n) for n in tree.nodes))
+
+
 def _fail(msg: str) -> None:
     console.print(f"[bold red]error:[/] {escape(msg)}", highlight=False, soft_wrap=True)
     sys.exit(EXIT_BAD_INPUT)
@@ -197,7 +202,8 @@ def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, r
     except ConfigError as exc:
         _fail(str(exc))
     table = Table(title=f"{tree.name}: selected results in {tree.results_dir}")
-    for col in ("node", "kind", "best solved", "mean solved"):
+    _name_column(table, tree)
+    for col in ("kind", "best solved", "mean solved"):
         table.add_column(col)
     for r in rows:
         if r.best_solve_rate is not None:
@@ -595,7 +601,8 @@ def status(tree_file, as_json) -> None:
         click.echo(json.dumps({"tree": tree.name, "root": tree.root, "nodes": [asdict(r) for r in rows]}))
         return
     table = Table(title=f"{tree.name} ({tree_file}), children before parents")
-    for col in ("node", "kind", "state", "detail", "best solved", "mean solved"):
+    _name_column(table, tree)
+    for col in ("kind", "state", "detail", "best solved", "mean solved"):
         table.add_column(col)
     colour = {"done": "green", "running": "cyan", "stale": "yellow", "missing": "red"}
 
