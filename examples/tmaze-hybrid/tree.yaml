@@ -3,6 +3,11 @@
 # both turns lock control until they complete (paper §6).
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/tmaze-hybrid/tree.yaml --from solve-maze
+#
+# A second set of 10 runs (add `seed: 1` under solve-maze's evolution) reached 72.8 % best and 58.3 % mean
+# (93.6 min, most of it sharing the 2 cores; the shipped set: 89.5 % and 53.3 %).  In both sets most runs solve
+# three light combinations and miss a fourth: one where the two flashes fall on opposite sides (right then
+# left, or left then right), so only their order tells the two junctions' turns apart.
 tree: tmaze-hybrid
 root: solve-maze
 results: trained
