@@ -3,10 +3,9 @@
 # fitness (paper §5.2.3): in the room "Exit Room" is the valid choice, in the maze "Solve Maze", once the
 # teammate is found "Return to Room".
 #
-# Scale: the three maze primitives (Follow Wall, Turn Left, Turn Right) and Return to Room at the paper's scale
-# (10 runs x 100 genomes x 50 samples, 100 generations, 100 post-evaluation samples per configuration); Solve
-# Maze at the paper's population and samples with 6 runs; the main arbitrator with 10 runs and Exit Room at the
-# reduced `defaults` below.  docs/reproduction.md
+# Scale: the three maze primitives (Follow Wall, Turn Left, Turn Right), Solve Maze and Return to Room at the
+# paper's scale (10 runs x 100 genomes x 50 samples, 100 generations, 100 post-evaluation samples per
+# configuration); the main arbitrator with 10 runs and Exit Room at the reduced `defaults` below.  docs/reproduction.md
 # states each node's scale beside the paper's.  Delete `defaults` and the per-node runs/population/samples for
 # the paper's scale everywhere.
 #
@@ -21,7 +20,7 @@
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
-#   results took 161 min of evolution wall time on this repository's 2-core machine, some nodes
+#   results took 171 min of evolution wall time on this repository's 2-core machine, some nodes
 #   sharing its cores with another evolution (docs/reproduction.md).
 tree: rescue
 root: rescue
@@ -49,7 +48,7 @@ nodes:
     task: solve-maze
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
     children: [follow-wall, turn-left, turn-right]
-    evolution: {runs: 6, population: 100, samples: 50, generations: 100}
+    evolution: {runs: 10, population: 100, samples: 50, generations: 100}
     posteval: {samples: 100}
   return-to-room:
     kind: evolved-arbitrator
