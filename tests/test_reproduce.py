@@ -1,6 +1,7 @@
 """The reproduction tool runs end to end at its smoke scale and writes a report with its pictures."""
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -25,6 +26,13 @@ def test_reproduce_smoke_scale_writes_report_and_images(tmp_path):
     assert "Monolithic against hierarchical" in text
     summary = json.loads(report.with_suffix(".json").read_text())
     assert 0.0 <= summary["rescue"]["completed"] <= 1.0
+    doc = (ROOT / "docs" / "results.md").read_text()
+    example = json.loads(re.search(r"`docs/reproduction.json`.*?```json\n(.*?)```", doc, re.S).group(1))
+    for name, part in example.items():  # the documented summary has the keys a real run writes
+        assert set(part) == set(summary[name])
+        for row in part["rows"]:  # an evolved node's row, or a preprogrammed / reference node's
+            real = next(r for r in summary[name]["rows"] if ("best" in r) == ("best" in row))
+            assert set(row) == set(real)
     shares = summary["rescue"]["child_shares"]
     assert set(shares) == {"rescue", "solve-maze", "return-to-room"}
     assert set(shares["rescue"]) == {"exit-room", "solve-maze", "return-to-room"}
