@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 import time
+from collections.abc import Iterable
 from pathlib import Path
 
 import click
@@ -20,9 +21,9 @@ EXIT_BAD_INPUT = 2
 console = Console(stderr=True)
 
 
-def _name_column(table: Table, tree) -> None:
+def _name_column(table: Table, names: Iterable[str]) -> None:
     """The node column, never wrapped or cut: on a narrow terminal the other columns give way."""
-    table.add_column("node", no_wrap=True, min_width=max(len(n) for n in tree.nodes))
+    table.add_column("node", no_wrap=True, min_width=max(len(n) for n in names))
 
 
 def _fail(msg: str) -> None:
@@ -202,7 +203,7 @@ def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, r
     except ConfigError as exc:
         _fail(str(exc))
     table = Table(title=f"{tree.name}: selected results in {tree.results_dir}")
-    _name_column(table, tree)
+    _name_column(table, tree.nodes)
     for col in ("kind", "best solved", "mean solved"):
         table.add_column(col)
     for r in rows:
@@ -601,7 +602,7 @@ def status(tree_file, as_json) -> None:
         click.echo(json.dumps({"tree": tree.name, "root": tree.root, "nodes": [asdict(r) for r in rows]}))
         return
     table = Table(title=f"{tree.name} ({tree_file}), children before parents")
-    _name_column(table, tree)
+    _name_column(table, tree.nodes)
     for col in ("kind", "state", "detail", "best solved", "mean solved"):
         table.add_column(col)
     colour = {"done": "green", "running": "cyan", "stale": "yellow", "missing": "red"}

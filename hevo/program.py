@@ -88,9 +88,9 @@ class Program:
     def active_shares(self, leaves: np.ndarray) -> dict[str, float]:
         """Share of recorded control cycles in which each child of the root held control, from a recording's
         active-leaf log (-1 after an episode ended): shows which sub-controllers an arbitrator actually uses."""
-        kids = self.links[self.nodes[0, K_CHILD] : self.nodes[0, K_CHILD] + self.nodes[0, K_NOUT]]
         if self.nodes[0, K_KIND] != KIND_ARBITRATOR:
             return {}
+        kids = self.links[self.nodes[0, K_CHILD] : self.nodes[0, K_CHILD] + self.nodes[0, K_NOUT]]
         live = leaves[leaves >= 0]
         n = max(live.size, 1)
         return {
