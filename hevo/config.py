@@ -173,6 +173,7 @@ class NodeConfig(_Strict):
     def digest(self) -> str:
         """Hash of everything that shapes a run's generations (not how many generations or runs)."""
         d = self.resolved()
+        d["task_options"] = self.make_task().opts.digest_dump()
         d["evolution"] = {k: v for k, v in d["evolution"].items() if k not in ("generations", "runs")}
         d.pop("posteval")
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]

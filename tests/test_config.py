@@ -101,3 +101,16 @@ def test_docs_example_loads(tmp_path):
     p.write_text(block)
     node = load_node(p)
     assert node.name == "turn-left" and node.evolution.runs == 10
+
+
+def test_an_option_left_at_its_old_default_keeps_the_digest(tmp_path):
+    # results evolved before `side_openings` existed stay valid while it is at its default; setting it re-evolves
+    def digest(extra: str) -> str:
+        p = tmp_path / "node.yaml"
+        p.write_text(GOOD + extra)
+        return load_node(p).digest()
+
+    plain = digest("")
+    assert digest("task_options: {side_openings: neutral}\n") == plain
+    assert digest("task_options: {side_openings: wrong}\n") != plain
+    assert digest("task_options: {end_on_collision: false}\n") != plain

@@ -137,3 +137,14 @@ def test_a_maze_entry_may_name_one_path():
     ]
     with pytest.raises(ValueError, match=r"'leftturn2:7': maze 'leftturn2' has 2 path\(s\)"):
         T(T.Opts(mazes=["leftturn2:7"]))
+
+
+@pytest.mark.parametrize(("side_openings", "status"), [("neutral", COLLIDED), ("wrong", WRONG_WAY)])
+def test_follow_wall_side_openings_option(side_openings, status):
+    # corridor1 has one-cell alcoves on both sides; drive from the corridor straight into the east one at row -4
+    t = TASKS["follow-wall"](TASKS["follow-wall"].Opts(mazes=["corridor1"], side_openings=side_openings))
+    b = t.samples([keyed(2, 0, 0)], [0])
+    cs = b.region_geom[0, 2]
+    b.start[0] = (0.0, -4 * cs, 0.0)
+    out, _ = run_one(constant_genome(0.9, 0.9), b, steps=300, params=replace(QUIET, end_on_collision=True))
+    assert out.status[0] == status

@@ -27,6 +27,17 @@ Range = Annotated[list[float], Field(min_length=2, max_length=2)]
 class Options(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
 
+    # options added after results were evolved whose default is the task as it was: left out of a node's digest
+    # while at their default, so those results stay valid
+    digest_omits_default: ClassVar[tuple[str, ...]] = ()
+
+    def digest_dump(self) -> dict:
+        d = self.model_dump()
+        for k in self.digest_omits_default:
+            if getattr(self, k) == type(self).model_fields[k].default:
+                d.pop(k)
+        return d
+
 
 class Task:
     """Base: subclasses set `name`, `Opts`, `default_steps` and build samples."""
@@ -84,8 +95,12 @@ class MazeTask(Task):
     """f_maze in JBotEvolver maze files; the sample ends on collision, wrong path or destination."""
 
     mirror: ClassVar[bool] = False
-    off_path_is_wrong: ClassVar[bool] = True
     default_mazes: ClassVar[tuple[str, ...]]
+
+    @property
+    def off_path_is_wrong(self) -> bool:
+        """Whether a cell off the sample's path ends it as a wrong path (else it is neutral ground)."""
+        return True
 
     def __init__(self, options: Options | None = None):
         super().__init__(options)
@@ -147,13 +162,24 @@ class TurnRight(MazeTask):
     mirror = True
 
 
+class FollowWallOpts(_maze_opts([f"corridor{i}" for i in range(4)])):
+    # neutral: a side alcove is neutral ground (a wall follower may go in and out); wrong: entering one ends the
+    # sample as a wrong path, so the corridor must be followed past openings on either side, which is what a
+    # parent arbitrator needs of "Follow Wall" at a junction it should not take
+    side_openings: Literal["neutral", "wrong"] = "neutral"
+    digest_omits_default: ClassVar[tuple[str, ...]] = ("side_openings",)
+
+
 class FollowWall(MazeTask):
-    """Four corridors of different widths; side alcoves are not wrong paths, only leaving the maze is."""
+    """Four corridors of different widths; by default side alcoves are not wrong paths, only leaving the maze is."""
 
     name = "follow-wall"
-    Opts = _maze_opts([f"corridor{i}" for i in range(4)])
+    Opts = FollowWallOpts
     default_steps = 400
-    off_path_is_wrong = False
+
+    @property
+    def off_path_is_wrong(self) -> bool:
+        return self.opts.side_openings == "wrong"
 
 
 class ExitRoomOpts(Options):
