@@ -18,6 +18,11 @@
 # junction), plus the two `inverse` mazes' turns into a side opening, starting 5-25 cm before the turn's cell
 # centre (`turn_approach`).
 #
+# Follow Wall is evolved with side alcoves as neutral ground, so it hugs one wall.  Evolved with
+# `task_options: {side_openings: wrong}` instead (it must pass openings on both sides; 93.5 % best), it did not
+# change Return to Room: over it, 10 runs at the paper's scale reached 71.8 % best and 55.4 % mean, and the
+# arbitrator still gave Follow Wall 0.3 % of its cycles, steering by switching between the two turns.
+#
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
 #   results took 171 min of evolution wall time on this repository's 2-core machine, some nodes

@@ -4,10 +4,12 @@
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/tmaze-hybrid/tree.yaml --from solve-maze
 #
-# A second set of 10 runs (add `seed: 1` under solve-maze's evolution) reached 72.8 % best and 58.3 % mean
-# (93.6 min, most of it sharing the 2 cores; the shipped set: 89.5 % and 53.3 %).  In both sets most runs solve
-# three light combinations and miss a fourth: one where the two flashes fall on opposite sides (right then
-# left, or left then right), so only their order tells the two junctions' turns apart.
+# Two more sets of 10 runs (add `seed: 1` or `seed: 2` under solve-maze's evolution): seed 1 reached 72.8 % best
+# and 58.3 % mean (93.6 min), seed 2 87.3 % best, 58.7 % mean and 2 runs of 10 at 80 % or more (89.6 min); both
+# shared the 2 cores part of the time.  The shipped set: 89.5 %, 53.3 %, 1 run at 80 % or more; the paper: 93 %,
+# 50 %, 3 runs.  In all three sets most runs solve three light combinations and miss a fourth: one where the two
+# flashes fall on opposite sides (right then left, or left then right), so only their order tells the two
+# junctions' turns apart.
 tree: tmaze-hybrid
 root: solve-maze
 results: trained
