@@ -5,7 +5,7 @@
 #
 # Scale: the three maze primitives (Follow Wall, Turn Left, Turn Right), Solve Maze and Return to Room at the
 # paper's scale (10 runs x 100 genomes x 50 samples, 100 generations, 100 post-evaluation samples per
-# configuration); the main arbitrator (10 runs of 60 generations) and Exit Room at the reduced `defaults`
+# configuration); the main arbitrator (10 runs of 100 generations) and Exit Room at the reduced `defaults`
 # below.  docs/reproduction.md states each node's scale beside the paper's.  Delete `defaults` and the per-node
 # runs/population/samples for the paper's scale everywhere.
 #
@@ -25,7 +25,7 @@
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
-#   results took 181 min of evolution wall time on this repository's 2-core machine, some nodes
+#   results took 199 min of evolution wall time on this repository's 2-core machine, some nodes
 #   sharing its cores with another evolution (docs/reproduction.md).
 tree: rescue
 root: rescue
@@ -42,7 +42,7 @@ nodes:
     children: [exit-room, solve-maze, return-to-room]
     fitness: derived
     valid: {room: [exit-room], maze: [solve-maze], return: [return-to-room]}
-    evolution: {runs: 10, generations: 60}
+    evolution: {runs: 10, generations: 100}
   exit-room:
     kind: evolved-primitive
     task: exit-room
