@@ -163,17 +163,18 @@ class NodeConfig(_Strict):
     def max_steps(self) -> int:
         return self.steps if self.steps is not None else TASKS[self.task].default_steps
 
-    def resolved(self) -> dict[str, Any]:
-        """The full config with every default filled in (written beside the results)."""
+    def resolved(self, for_digest: bool = False) -> dict[str, Any]:
+        """The full config with every default filled in (written beside the results); `for_digest` leaves out
+        the task options that `Options.digest_omits_default` names while they are at their default."""
         d = self.model_dump()
         d["steps"] = self.max_steps
-        d["task_options"] = self.make_task().opts.model_dump()
+        opts = self.make_task().opts
+        d["task_options"] = opts.digest_dump() if for_digest else opts.model_dump()
         return d
 
     def digest(self) -> str:
         """Hash of everything that shapes a run's generations (not how many generations or runs)."""
-        d = self.resolved()
-        d["task_options"] = self.make_task().opts.digest_dump()
+        d = self.resolved(for_digest=True)
         d["evolution"] = {k: v for k, v in d["evolution"].items() if k not in ("generations", "runs")}
         d.pop("posteval")
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
