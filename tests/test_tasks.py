@@ -10,7 +10,7 @@ from hevo.evaluate import keyed
 from hevo.sim.world import COLLIDED, REACHED_GOAL, ROBOT_RADIUS, TIME_EXPIRED, WRONG_WAY
 from hevo.tasks import TASKS
 from hevo.tasks.fitness import f_exit_room, f_maze
-from hevo.tasks.maze import load_maze, shipped_mazes
+from hevo.tasks.maze import first_turn, load_maze, shipped_mazes, turns_beside_straight_way
 
 
 def test_f_maze_cases():
@@ -96,6 +96,17 @@ def test_exit_room_is_found_by_driving_through_the_exit():
     assert t.fitness(out, b, 1000)[0] > 5.0
 
 
+def _before_turn(batch, base, k, conf):
+    """How far before its first turn's cell centre sample k starts, on the path's jitter-free approach."""
+    cells = conf.maze.cells[list(conf.maze.paths[conf.path])]
+    d = cells[1] - cells[0]
+    turn = first_turn(conf.maze, conf.maze.paths[conf.path])
+    if turn is None:  # starts at its turn (or never turns): the file's start
+        return None
+    s = batch.region_geom[k, 2]
+    return np.dot(cells[turn] * s - (batch.start[k, :2] - (base.start[k, :2] - cells[0] * s)), d)
+
+
 @pytest.mark.parametrize("name", ["turn-left", "turn-right"])
 def test_turn_approach_starts_the_robot_close_to_its_turn_and_free(name):
     T = TASKS[name]
@@ -108,22 +119,43 @@ def test_turn_approach_starts_the_robot_close_to_its_turn_and_free(name):
         conf = T().configs[cfgs[k]]
         cells = conf.maze.cells[list(conf.maze.paths[conf.path])]
         d = cells[1] - cells[0]
-        turn = next((i for i in range(1, len(cells) - 1) if not np.array_equal(cells[i + 1] - cells[i], d)), None)
         step = near.start[k, :2] - base.start[k, :2]
-        if turn is None:
-            assert np.allclose(step, 0)  # starts at its turn (or never turns): the file's start
+        before = _before_turn(near, base, k, conf)
+        if before is None:
+            assert np.allclose(step, 0)
             continue
         moved += 1
         # along the approach; the jitter-free start would lie 5-25 cm before the turn cell's centre
         assert np.allclose(step - np.dot(step, d) * d, 0) and np.dot(step, d) >= -1e-12
-        s = near.region_geom[k, 2]
-        before = np.dot(cells[turn] * s - (near.start[k, :2] - (base.start[k, :2] - cells[0] * s)), d)
         assert 0.05 - 1e-9 <= before <= 0.25 + 1e-9
         x, y, _ = near.start[k]
         for r in near.rects[near.rect_start[k] : near.rect_start[k + 1]]:
             cx, cy = np.clip(x, r[0], r[2]), np.clip(y, r[1], r[3])
             assert np.hypot(x - cx, y - cy) >= ROBOT_RADIUS
     assert moved >= 20
+
+
+@pytest.mark.parametrize("name", ["turn-left", "turn-right"])
+def test_side_turn_approach_starts_side_openings_closer_than_the_other_turns(name):
+    T = TASKS[name]
+    mazes = ["leftturn3", "leftturn2:1", "leftturn8", "inverse0:0", "inverse2:0"]
+    task = T(T.Opts(mazes=mazes, turn_approach=[0.2, 0.25], side_turn_approach=[0.0, 0.05]))
+    # a side opening beside a straight way on: inverse0:0, inverse2:0 and leftturn8; a wall ahead at the others
+    assert [turns_beside_straight_way(c) for c in task.configs] == [False, False, False, True, True, True]
+    seeds, cfgs = [keyed(7, 0, k) for k in range(24)], [k % 6 for k in range(24)]
+    base = T(T.Opts(mazes=mazes)).samples(seeds, cfgs)
+    near = task.samples(seeds, cfgs)
+    moved = 0
+    for k in range(near.size):
+        conf = task.configs[cfgs[k]]
+        lo, hi = (0.0, 0.05) if turns_beside_straight_way(conf) else (0.2, 0.25)
+        before = _before_turn(near, base, k, conf)
+        if before is None:
+            assert np.allclose(near.start[k], base.start[k])
+            continue
+        moved += 1
+        assert lo - 1e-9 <= before <= hi + 1e-9
+    assert moved >= 16
 
 
 def test_a_maze_entry_may_name_one_path():

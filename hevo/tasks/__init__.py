@@ -16,7 +16,7 @@ from hevo.sim.kernel import Outcomes, SimParams
 from hevo.sim.tables import default_ir_table
 from hevo.sim.world import REACHED_GOAL, SampleBatch, SampleBuilder
 from hevo.tasks.fitness import f_exit_room, f_maze, f_monolithic, f_two_rooms
-from hevo.tasks.maze import add_maze_sample, load_maze, maze_configs
+from hevo.tasks.maze import add_maze_sample, load_maze, maze_configs, turns_beside_straight_way
 from hevo.tasks.rescue import PHASES, add_rescue_sample
 from hevo.tasks.room import add_room_sample
 from hevo.tasks.rooms import PATTERNS, add_rooms_sample
@@ -111,9 +111,13 @@ class MazeTask(Task):
         return len(self.configs)
 
     def _add(self, b, rng, cfg, n_rows):
+        conf = self.configs[cfg]
         approach = getattr(self.opts, "turn_approach", None)
+        side = getattr(self.opts, "side_turn_approach", None)
+        if side is not None and turns_beside_straight_way(conf):
+            approach = side
         add_maze_sample(
-            b, self.configs[cfg], rng, cfg=cfg, n_ir_rows=n_rows, off_path_is_wrong=self.off_path_is_wrong,
+            b, conf, rng, cfg=cfg, n_ir_rows=n_rows, off_path_is_wrong=self.off_path_is_wrong,
             approach=tuple(approach) if approach is not None else None,
         )  # fmt: skip
 
@@ -143,6 +147,11 @@ class TurnOpts(_maze_opts(LEFT_TURN_MAZES)):
     # the start this far (m, a range) before the first turn's cell centre, on the straight approach (None: the
     # maze file's start): a parent arbitrator chooses a turn only once it senses the opening
     turn_approach: Range | None = None
+    # the start range for the paths whose first turn is a side opening beside a straight way on (None: as
+    # `turn_approach`): there a parent sees the opening only as it passes it, so it chooses the turn later
+    # than at a junction with a wall ahead
+    side_turn_approach: Range | None = None
+    digest_omits_default: ClassVar[tuple[str, ...]] = ("side_turn_approach",)
 
 
 class TurnLeft(MazeTask):

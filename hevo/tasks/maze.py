@@ -169,6 +169,29 @@ def maze_configs(names: list[str], mirror: bool = False) -> list[MazeConfig]:
     return out
 
 
+_WALL_AHEAD = {(0, 1): 0, (1, 0): 1, (0, -1): 2, (-1, 0): 3}  # travel direction -> wall index (top, right ...)
+
+
+def first_turn(m: Maze, path: tuple[int, ...] | list[int]) -> int | None:
+    """Index in `path` of the cell where the path first changes direction (None: it never turns)."""
+    d = m.cells[path[1]] - m.cells[path[0]]
+    return next(
+        (i for i in range(1, len(path) - 1) if not np.array_equal(m.cells[path[i + 1]] - m.cells[path[i]], d)), None
+    )
+
+
+def turns_beside_straight_way(conf: MazeConfig) -> bool:
+    """Whether the path's first turn is a side opening beside a straight way on (no wall ahead there): the shape
+    of every junction on Return to Room's way back, where a parent sees the opening only as it passes it."""
+    m = conf.maze
+    path = m.paths[conf.path]
+    i = first_turn(m, path)
+    if i is None:
+        return False
+    d = m.cells[path[1]] - m.cells[path[0]]
+    return not m.walls[path[i], _WALL_AHEAD[int(d[0]), int(d[1])]]
+
+
 def add_maze_sample(
     b: SampleBuilder,
     conf: MazeConfig,
@@ -199,8 +222,7 @@ def add_maze_sample(
     sx, sy = c0 * s + rng.uniform(-START_JITTER, START_JITTER, size=2)
     if approach is not None:
         d = c1 - c0
-        steps = range(1, len(path) - 1)
-        turn = next((i for i in steps if not np.array_equal(m.cells[path[i + 1]] - m.cells[path[i]], d)), None)
+        turn = first_turn(m, path)
         if turn is not None:  # paths that start at their turn (or never turn) keep the file's start
             back = min(rng.uniform(*approach), turn * s)
             sx, sy = sx + (turn * s - back) * d[0], sy + (turn * s - back) * d[1]
