@@ -28,7 +28,7 @@ BANDS = [(-0.05, 0.0), (0.0, 0.05), (0.05, 0.1), (0.1, 0.15), (0.15, 0.25)]
 
 def solve_rate(res: Resolver, node: str, mazes: list[str], band: tuple[float, float], samples: int) -> float:
     spec = res.tree.nodes[node]
-    opts = {**spec.task_options, "mazes": mazes, "turn_approach": list(band)}
+    opts = {**spec.task_options, "mazes": mazes, "turn_approach": list(band), "side_turn_approach": list(band)}
     config = spec.model_copy(update={"task_options": opts})
     subject = Subject(config, config.make_task(), compile_program(res.node(node, evolving=True)))
     genome = np.asarray(read_result(res.tree, node)["genome"], dtype=np.float64)
