@@ -40,6 +40,24 @@ def atomic_write(path: Path, data: bytes) -> None:
     os.replace(tmp, path)
 
 
+def pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_orphans(d: Path) -> None:
+    """Delete the temporary files that writers killed mid-write (kill -9) left in `d`; a live writer's stay."""
+    for tmp in d.glob(".*.tmp*"):
+        pid = tmp.name.rpartition(".tmp")[2]
+        if pid.isdigit() and not pid_alive(int(pid)):
+            tmp.unlink(missing_ok=True)
+
+
 @dataclass
 class RunState:
     """Everything a run needs to continue: the population of the next generation and the history so far."""
@@ -95,6 +113,7 @@ def prepare_output(node: NodeConfig, out: Path, digest: str | None = None, extra
     """
     digest = digest or node.digest()
     out.mkdir(parents=True, exist_ok=True)
+    remove_orphans(out)
     meta = out / "node.json"
     if meta.exists():
         try:
@@ -118,6 +137,7 @@ def evolve_run(subject: Subject, run: int, out: Path, progress: Progress | None 
     ev = subject.config.evolution
     d = run_dir(out, run)
     d.mkdir(parents=True, exist_ok=True)
+    remove_orphans(d)
     ckpt = d / "checkpoint.npz"
     if ckpt.exists():
         state = RunState.load(ckpt)

@@ -25,7 +25,7 @@ from pydantic import ValidationError
 from hevo import __version__
 from hevo.config import ConfigError, NodeConfig
 from hevo.evaluate import Subject
-from hevo.evolve import Progress, atomic_write, evolve_run, load_run, prepare_output
+from hevo.evolve import Progress, atomic_write, evolve_run, load_run, pid_alive, prepare_output
 from hevo.posteval import posteval_subject
 from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
 from hevo.tree import PreprogrammedConfig, ReferenceConfig, Tree
@@ -51,16 +51,6 @@ def read_result(tree: Tree, name: str) -> dict | None:
     except (ValueError, KeyError, TypeError):
         raise ConfigError(f"{p}: not a hevo node result; delete it to re-evolve {name!r}") from None
     return r
-
-
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 @dataclass
@@ -187,7 +177,7 @@ class Resolver:
         lock = out / ".lock"
         if lock.exists():
             try:
-                if _pid_alive(int(lock.read_text().strip())):
+                if pid_alive(int(lock.read_text().strip())):
                     return NodeStatus(name, spec.kind, RUNNING, _progress_text(spec, out), best, mean)
             except ValueError:
                 pass

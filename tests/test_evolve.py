@@ -102,6 +102,23 @@ def test_kill_9_and_resume_equals_uninterrupted(tmp_path):
     assert not list(out.rglob(".*tmp*")), "no temporary files are left behind"
 
 
+def test_a_resumed_run_removes_what_a_writer_killed_mid_write_left(tmp_path):
+    """kill -9 can land between a checkpoint's temporary file and its rename; a live writer's file stays."""
+    node, _ = small_node(tmp_path, gens=1)
+    out = tmp_path / "out"
+    prepare_output(node, out)
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    d = out / "run-00"
+    d.mkdir(parents=True)
+    orphan, live = d / f".checkpoint.npz.tmp{dead.pid}", d / f".notes.tmp{os.getpid()}"
+    orphan.write_bytes(b"half a checkpoint")
+    live.write_bytes(b"being written")
+    evolve_run(Subject.primitive(node), 0, out)
+    assert not orphan.exists() and live.exists()
+    assert RunState.load(d / "checkpoint.npz").generation == 1
+
+
 def test_small_evolution_learns_turn_left(tmp_path):
     node, _ = small_node(tmp_path, gens=25)
     node = node.model_copy(update={"evolution": node.evolution.model_copy(update={"population": 40, "samples": 15})})
