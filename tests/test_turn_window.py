@@ -11,7 +11,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_turn_window_reports_every_band_and_late_starts_are_harder():
     out = subprocess.run(
         [sys.executable, str(ROOT / "tools" / "turn_window.py"), str(ROOT / "examples/rescue/tree.yaml"),
-         "--samples", "10"],
+         "--samples", "50"],
         check=True, capture_output=True, text=True, timeout=300,
     ).stdout  # fmt: skip
     rows = {}
@@ -24,4 +24,4 @@ def test_turn_window_reports_every_band_and_late_starts_are_harder():
         assert len(rates) == 5 and all(0.0 <= r <= 1.0 for r in rates)
     for node in ("turn-left", "turn-right"):  # started past the opening, a turn into it is nearly impossible
         side = rows[node, "side openings"]
-        assert side[-1] > side[0] + 0.3
+        assert side[-1] > side[0] + 0.2

@@ -15,18 +15,27 @@
 # Room 26.8 % over them, 81.5 % over the preprogrammed turns): two of those mazes' paths go straight past the
 # opening or turn the other way, so "turn left" was ambiguous at exactly such junctions, and the robot always
 # started a cell or two before the turn.  So the turns are evolved on the paths that turn (or start in the
-# junction), plus the two `inverse` mazes' turns into a side opening, starting 5-25 cm before the turn's cell
-# centre (`turn_approach`).
+# junction), plus the two `inverse` mazes' turns into a side opening.  Solve Maze chooses its turns early, a
+# corridor before a junction with a wall ahead, so those paths start 5-25 cm before the turn's cell centre
+# (`turn_approach`); the side openings start 0-15 cm before it (`side_turn_approach`), where Return to Room
+# chooses them.  Started 5-25 cm before every turn, the turns solved side openings started 0-5 cm before the
+# centre 20 % (left) and 31 % (right) of the time (python tools/turn_window.py), and Return to Room over them
+# reached 69.5 % best; with the split ranges, 58 % and 83 %, and Return to Room 88.0 %, Solve Maze unchanged
+# (97.5 % before, 95.8 % now).  Started 0-15 cm before every turn, Solve Maze fell to 56-71 % in six runs.
 #
 # Follow Wall is evolved with side alcoves as neutral ground, so it hugs one wall.  Evolved with
 # `task_options: {side_openings: wrong}` instead (it must pass openings on both sides; 93.5 % best), it did not
-# change Return to Room: over it, 10 runs at the paper's scale reached 71.8 % best and 55.4 % mean, and the
-# arbitrator still gave Follow Wall 0.3 % of its cycles, steering by switching between the two turns.
+# change Return to Room (over the turns then shipped, 10 runs at the paper's scale reached 71.8 % best and
+# 55.4 % mean), and the arbitrator still gives Follow Wall 0.3 % of its cycles, steering by switching between
+# the two turns.
+#
+# The main arbitrator, 10 runs over these children: 81.5 % best on its 200 post-evaluation samples, runs at
+# 76.0, 0.5, 74.5, 78.5, 60.0, 0.0, 81.5, 62.0, 80.0 and 81.0 %; the two near 0 % never leave the room (the
+# derived fitness's first valid choice is also its local optimum).  Return to Room (88.0 %) caps the whole task.
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
-#   results took 199 min of evolution wall time on this repository's 2-core machine, some nodes
-#   sharing its cores with another evolution (docs/reproduction.md).
+#   results took 104 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
 tree: rescue
 root: rescue
 results: trained
@@ -75,6 +84,7 @@ nodes:
       mazes: &turn-mazes [leftturn0, leftturn1, "leftturn2:0", leftturn3, leftturn4, leftturn5, leftturn6,
                           "leftturn7:0", leftturn8, leftturn9, "inverse0:0", "inverse2:0"]
       turn_approach: [0.05, 0.25]
+      side_turn_approach: [0.0, 0.15]
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     evolution: {runs: 10, population: 100, samples: 50, generations: 100}
     posteval: {samples: 100}
@@ -84,6 +94,7 @@ nodes:
     task_options:
       mazes: *turn-mazes
       turn_approach: [0.05, 0.25]
+      side_turn_approach: [0.0, 0.15]
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     evolution: {runs: 10, population: 100, samples: 50, generations: 100}
     posteval: {samples: 100}
