@@ -4,10 +4,12 @@
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/tmaze-hybrid/tree.yaml --from solve-maze
 #
-# Two more sets of 10 runs (add `seed: 1` or `seed: 2` under solve-maze's evolution): seed 1 reached 72.8 % best
-# and 58.3 % mean (93.6 min), seed 2 87.3 % best, 58.7 % mean and 2 runs of 10 at 80 % or more (89.6 min); both
-# shared the 2 cores part of the time.  The shipped set: 89.5 %, 53.3 %, 1 run at 80 % or more; the paper: 93 %,
-# 50 %, 3 runs.  In all three sets most runs solve three light combinations and miss a fourth: one where the two
+# The shipped set, 10 runs of 300 generations: 94.0 % best, 58.9 % mean and 1 run of 10 at 80 % or more
+# (130.3 min); at 200 generations the same runs had reached 89.5 %, 53.3 % and 1 run (101.4 min), and the best
+# run was still climbing.  The paper: 93 %, 50 %, 3 runs.  Two more sets of 10 runs of 200 generations (add
+# `seed: 1` or `seed: 2` under solve-maze's evolution): seed 1 reached 72.8 % best and 58.3 % mean (93.6 min),
+# seed 2 87.3 % best, 58.7 % mean and 2 runs at 80 % or more (89.6 min); both shared the 2 cores part of the
+# time.  In all three sets most runs solve three light combinations and miss a fourth: one where the two
 # flashes fall on opposite sides (right then left, or left then right), so only their order tells the two
 # junctions' turns apart.
 tree: tmaze-hybrid
@@ -22,7 +24,7 @@ nodes:
     children: [follow-wall, turn-left, turn-right]
     steps: 1000
     evolution:
-      generations: 200
+      generations: 300
   follow-wall:
     kind: preprogrammed
     behaviour: follow-wall
