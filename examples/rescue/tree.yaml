@@ -23,6 +23,12 @@
 # reached 69.5 % best; with the split ranges, 58 % and 83 %, and Return to Room 88.0 %, Solve Maze unchanged
 # (97.5 % before, 95.8 % now).  Started 0-15 cm before every turn, Solve Maze fell to 56-71 % in six runs.
 #
+# Return to Room's failures (50 samples per arm): most are at the first junction, reached along the cross
+# corridor with the way to the room a side opening.  The arbitrator steers by switching between the turns; in
+# failed samples it last chose the turn towards the room a median 3 cm past the junction's centre (it had
+# chosen it about 22 cm before, then the other turn as the first headed for the wall short of the opening),
+# in solved ones a median 14 cm before it.
+#
 # Follow Wall is evolved with side alcoves as neutral ground, so it hugs one wall.  Evolved with
 # `task_options: {side_openings: wrong}` instead (it must pass openings on both sides; 93.5 % best), it did not
 # change Return to Room (over the turns then shipped, 10 runs at the paper's scale reached 71.8 % best and
