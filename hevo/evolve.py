@@ -41,6 +41,7 @@ def atomic_write(path: Path, data: bytes) -> None:
 
 
 def pid_alive(pid: int) -> bool:
+    """Whether process `pid` exists: signal 0 checks without sending; EPERM means it exists as another user."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
