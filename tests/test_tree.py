@@ -17,16 +17,19 @@ from hevo.tree import load_tree
 
 ROOT = Path(__file__).resolve().parents[1]
 IR = "[ir_front_right, ir_right, ir_left, ir_front_left]"
+# the smallest evolution that still runs every stage of the pipeline
+DEFAULTS = """\
+defaults:
+  evolution: {generations: 1, runs: 1, population: 6, elites: 2, samples: 2}
+  posteval: {samples: 1}
+  steps: 20
+  hidden: 2
+"""
 TREE = f"""\
 tree: small
 root: top
 work: work
-defaults:
-  evolution: {{generations: 1, runs: 1, population: 6, elites: 2, samples: 2}}
-  posteval: {{samples: 1}}
-  steps: 20
-  hidden: 2
-nodes:
+{DEFAULTS}nodes:
   top:
     kind: evolved-arbitrator
     task: solve-maze
@@ -162,12 +165,7 @@ def test_reference_to_another_trees_node(tmp_path):
 tree: reuse
 root: top
 work: work2
-defaults:
-  evolution: {{generations: 1, runs: 1, population: 6, elites: 2, samples: 2}}
-  posteval: {{samples: 1}}
-  steps: 20
-  hidden: 2
-nodes:
+{DEFAULTS}nodes:
   top:
     kind: evolved-arbitrator
     task: turn-right
