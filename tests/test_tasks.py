@@ -139,23 +139,25 @@ def test_turn_approach_starts_the_robot_close_to_its_turn_and_free(name):
 def test_side_turn_approach_starts_side_openings_closer_than_the_other_turns(name):
     T = TASKS[name]
     mazes = ["leftturn3", "leftturn2:1", "leftturn8", "inverse0:0", "inverse2:0"]
-    task = T(T.Opts(mazes=mazes, turn_approach=[0.2, 0.25], side_turn_approach=[0.0, 0.05]))
+    # negative: past the centre, where a parent passing the opening may choose the turn only
+    task = T(T.Opts(mazes=mazes, turn_approach=[0.2, 0.25], side_turn_approach=[-0.05, 0.05]))
     # a side opening beside a straight way on: inverse0:0, inverse2:0 and leftturn8; a wall ahead at the others
     assert [turns_beside_straight_way(c) for c in task.configs] == [False, False, False, True, True, True]
     seeds, cfgs = [keyed(7, 0, k) for k in range(24)], [k % 6 for k in range(24)]
     base = T(T.Opts(mazes=mazes)).samples(seeds, cfgs)
     near = task.samples(seeds, cfgs)
-    moved = 0
+    moved, past = 0, False
     for k in range(near.size):
         conf = task.configs[cfgs[k]]
-        lo, hi = (0.0, 0.05) if turns_beside_straight_way(conf) else (0.2, 0.25)
+        lo, hi = (-0.05, 0.05) if turns_beside_straight_way(conf) else (0.2, 0.25)
         before = _before_turn(near, base, k, conf)
         if before is None:
             assert np.allclose(near.start[k], base.start[k])
             continue
         moved += 1
         assert lo - 1e-9 <= before <= hi + 1e-9
-    assert moved >= 16
+        past |= before < 0
+    assert moved >= 16 and past
 
 
 def test_a_maze_entry_may_name_one_path():

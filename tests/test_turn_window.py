@@ -22,6 +22,6 @@ def test_turn_window_reports_every_band_and_late_starts_are_harder():
     assert set(rows) == {(n, g) for n in ("turn-left", "turn-right") for g in ("side openings", "the others")}
     for rates in rows.values():
         assert len(rates) == 5 and all(0.0 <= r <= 1.0 for r in rates)
-    for node in ("turn-left", "turn-right"):  # started past the opening, a turn into it is nearly impossible
+    for node in ("turn-left", "turn-right"):  # started past the centre, a turn into the opening is much harder
         side = rows[node, "side openings"]
         assert side[-1] > side[0] + 0.2
