@@ -41,7 +41,7 @@
 #
 # The main arbitrator, 10 runs over these children: 86.5 % best on its 200 post-evaluation samples, runs at
 # 86.5, 0, 0, 0, 0, 0, 86.5, 2.0, 80.0 and 82.0 %; the six near 0 % stay in local optima of the derived
-# fitness (the previous set's two never left the room: its first valid choice).  Over the previous children
+# fitness (last stop's two never left the room: its first valid choice).  Over last stop's children
 # (Return to Room 88.0 %, Solve Maze 95.8 %) the same runs reached 81.5 % best and 59.4 % mean, 2 runs near
 # 0 %.  Return to Room (91.5 %) x Solve Maze (94.5 %) bounds the whole task near 86 %.
 #
