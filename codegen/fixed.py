@@ -5,6 +5,7 @@ The generated C (codegen/templates/) and codegen/fixed_nb.py compute the same in
 or int32, every product widened explicitly):
 
     inputs, z = sigma(y + b), outputs, wheel commands   Q12 in int16   (1.0 = 4096)
+    output pre-activations u (arbitrators choose by)   Q12 in int32
     weights and biases                                 Q11 in int16   (genes in [-10, 10] -> |q| <= 20480)
     accumulators  sum w . x                            Q23 in int32   (bound checked: |sum| < 2^31)
     hidden state y                                     Q12 in int32, saturated at +-Y_SAT (128.0)
@@ -12,6 +13,8 @@ or int32, every product widened explicitly):
     rate * (S - y)                                     int64 product, then >> 15 with rounding
 
 sigma is a 257-entry Q12 table over [-8, 8] (step 1/16) with linear interpolation; beyond it saturates.
+So an arbitrator picks the child of the highest pre-activation u: the float tree's order of sigma(u), which
+Q12 outputs lose from u ~ 8.3, where several read 4095 and the first maximum would win.
 Rounding is `(v + (1 << (s - 1))) >> s` (arithmetic shift, as C on gcc, avr-gcc and XC16).  Interval
 analysis: the worst |sum| of every network is computed from its actual weights; a tree whose sum could
 overflow is refused, and the hidden state, whose bound cannot be proved when 0.2 / tau > 1, saturates.
@@ -172,12 +175,14 @@ def quantise(prog: Program) -> FixedProgram:
 
 @dataclass
 class FixedState:
-    """The controller's integer state (hidden y and z, outputs, int state) and the program's int64 tables."""
+    """The controller's integer state (hidden y and z, outputs o and their pre-activations u, int state) and
+    the program's int64 tables."""
 
     tables: tuple[np.ndarray, ...]
     y: np.ndarray
     z: np.ndarray
     o: np.ndarray
+    u: np.ndarray
     ist: np.ndarray
     scratch: np.ndarray
     out: np.ndarray
@@ -192,11 +197,12 @@ def new_state(fp: FixedProgram) -> FixedState:
         y=np.zeros(max(fp.n_hidden, 1), np.int64),
         z=np.zeros(max(fp.n_hidden, 1), np.int64),
         o=np.zeros(max(fp.n_out, 1), np.int64),
+        u=np.zeros(max(fp.n_out, 1), np.int64),
         ist=np.zeros(fp.n_istate, np.int64),
         scratch=np.zeros(64, np.int64),
         out=np.zeros(3, np.int64),
     )
-    fixed_reset(nodes, prm, lut, st.y, st.z, st.o, st.ist)
+    fixed_reset(nodes, prm, lut, st.y, st.z, st.o, st.u, st.ist)
     return st
 
 
@@ -207,7 +213,7 @@ def reference_step(fp: FixedProgram, st: FixedState, x: list[int], jbot: bool = 
 
     nodes, links, prm, rates, lut = st.tables
     xs = np.asarray(x, dtype=np.int64)
-    leaf = fixed_step(nodes, links, prm, rates, lut, xs, st.y, st.z, st.o, st.ist, st.scratch, st.out, jbot)
+    leaf = fixed_step(nodes, links, prm, rates, lut, xs, st.y, st.z, st.o, st.u, st.ist, st.scratch, st.out, jbot)
     return int(st.out[0]), int(st.out[1]), int(st.out[2]), int(leaf)
 
 

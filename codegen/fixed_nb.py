@@ -62,7 +62,7 @@ def _sigma(lut, u):
 
 
 @nb.njit(**_OPTS)
-def _reset_node(nodes, prm, lut, n, y, z, o, ist):
+def _reset_node(nodes, prm, lut, n, y, z, o, u, ist):
     if nodes[n, F_KIND] == KIND_PREPROGRAMMED:
         ist[nodes[n, F_ISTATE]] = 0
         ist[nodes[n, F_ISTATE] + 1] = 0
@@ -74,24 +74,25 @@ def _reset_node(nodes, prm, lut, n, y, z, o, ist):
         z[h0 + i] = _sigma(lut, prm[p0 + a * b + b * b + i] << (Q_X - Q_W))
     for k in range(c):
         o[o0 + k] = 0
+        u[o0 + k] = 0
     if nodes[n, F_KIND] == KIND_ARBITRATOR:
         ist[nodes[n, F_ISTATE]] = -1
 
 
 @nb.njit(**_OPTS)
-def _reset_subtree(nodes, prm, lut, n, y, z, o, ist):
+def _reset_subtree(nodes, prm, lut, n, y, z, o, u, ist):
     for m in range(n, nodes[n, F_END]):
-        _reset_node(nodes, prm, lut, m, y, z, o, ist)
+        _reset_node(nodes, prm, lut, m, y, z, o, u, ist)
 
 
 @nb.njit(**_OPTS)
-def fixed_reset(nodes, prm, lut, y, z, o, ist):
-    _reset_subtree(nodes, prm, lut, 0, y, z, o, ist)
+def fixed_reset(nodes, prm, lut, y, z, o, u, ist):
+    _reset_subtree(nodes, prm, lut, 0, y, z, o, u, ist)
     ist[0] = -1
 
 
 @nb.njit(**_OPTS)
-def _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, ny, jbot):
+def _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, u, ny, jbot):
     a, b, c = nodes[n, F_NIN], nodes[n, F_NHID], nodes[n, F_NOUT]
     p0, h0, o0, i0 = nodes[n, F_PARAM], nodes[n, F_HOFF], nodes[n, F_OOFF], nodes[n, F_IN]
     for i in range(b):
@@ -114,12 +115,17 @@ def _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, ny, jbot):
             acc += o[o0 + k] << Q_W
         for j in range(b):
             acc += prm[wo + k * b + j] * z[h0 + j]
-        o[o0 + k] = _sigma(lut, _rsr(acc, Q_W))
+        u[o0 + k] = _rsr(acc, Q_W)
+        o[o0 + k] = _sigma(lut, u[o0 + k])
 
 
 @nb.njit(**_OPTS)
-def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, ist, ny, out, jbot):
-    """One control cycle from Q12 inputs `x`: writes (left, right, clean) in Q12 to `out`, returns the leaf row."""
+def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, u, ist, ny, out, jbot):
+    """One control cycle from Q12 inputs `x`: writes (left, right, clean) in Q12 to `out`, returns the leaf row.
+
+    An arbitrator chooses by its outputs' pre-activations `u`, not by the Q12 outputs `o`: sigma is monotone, so
+    that is the float tree's order, which the Q12 table loses where it saturates (from u ~ 8.3 two outputs read
+    4095 and the first would win the tie)."""
     locked = ist[0] >= 0
     n = 0
     while True:
@@ -128,11 +134,11 @@ def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, ist, ny, out, jbot):
             c = nodes[n, F_NOUT]
             o0 = nodes[n, F_OOFF]
             slot = nodes[n, F_ISTATE]
-            choice = choose_child(o, o0, c, locked, ist[slot])
-            _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, ny, jbot)
+            choice = choose_child(u, o0, c, locked, ist[slot])
+            _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, u, ny, jbot)
             child = links[nodes[n, F_CHILD] + choice]
             if choice != ist[slot]:
-                _reset_subtree(nodes, prm, lut, child, y, z, o, ist)
+                _reset_subtree(nodes, prm, lut, child, y, z, o, u, ist)
                 ist[slot] = choice
             n = child
         elif kind == KIND_PREPROGRAMMED:
@@ -158,7 +164,7 @@ def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, ist, ny, out, jbot):
                 out[1] = prm[q + 1]
             return n
         else:
-            _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, ny, jbot)
+            _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, u, ny, jbot)
             o0 = nodes[n, F_OOFF]
             out[0] = o[o0]
             out[1] = o[o0 + 1]

@@ -120,7 +120,7 @@ def measure(
         if r[F_KIND] == KIND_PREPROGRAMMED:
             flash, state = 2 * (end - int(r[F_PARAM])), 2 * 2  # its table; segment and step
         else:
-            flash, state = 2 * (end - int(r[F_PARAM])) + 2 * b, 6 * b + 2 * c + 2  # weights, rates; y, z, o, choice
+            flash, state = 2 * (end - int(r[F_PARAM])) + 2 * b, 6 * b + 6 * c + 2  # weights, rates; y, z, o, u, choice
         nodes.append(NodeFootprint(name, flash, state))
     fits = ram <= ram_budget
     over = [] if fits else [f"RAM {ram} B > budget {ram_budget} B (data {data}, bss {bss}, stack {stack})"]

@@ -177,7 +177,8 @@ def compile_program(root: Node) -> Program:
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def choose_child(outputs, o0, c, locked, held):
     """The child an arbitrator hands control to: the one it holds while a preprogrammed behaviour has locked
-    control, else the first maximum of its previous-step outputs `outputs[o0:o0 + c]` (floats or Q12)."""
+    control, else the first maximum of its previous-step outputs `outputs[o0:o0 + c]` (float outputs, or the
+    fixed-point pre-activations, which keep their order)."""
     if locked:
         return held
     choice = 0

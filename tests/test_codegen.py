@@ -135,6 +135,22 @@ def test_fixed_point_follows_the_float_tree():
     assert np.median(errs) < 0.01
 
 
+def test_an_arbitrator_whose_outputs_both_saturate_picks_the_higher_in_fixed_point_too():
+    """Q12 outputs of pre-activations 9 and 12 both read 4095; the fixed point must still pick the second, as
+    the float tree does, not the first of a tie."""
+    genome = np.zeros(Layout(1, 1, 2).genome_length)
+    genome[-2:] = [9.0, 12.0]  # output biases; the hidden-to-output weights are 0
+    prog = compile_program(Node("arb", KIND_ARBITRATOR, [0], 1, params=genome,
+                                children=[FollowWall().node("fw"), Turn(behaviour="turn-left").node("tl")]))  # fmt: skip
+    fp = quantise(prog)
+    ctrl, st = Controller(prog), new_state(fp)
+    for _ in range(5):
+        _, leaf = ctrl.step(np.zeros(17))
+        *_, row = reference_step(fp, st, [0] * 17)
+        assert fp.names[row] == leaf
+    assert leaf.endswith("tl") and int(st.o[0]) == int(st.o[1]) == ONE - 1
+
+
 def test_quantisation_refuses_sums_that_could_overflow_and_names_that_are_keywords():
     rng = np.random.default_rng(5)
     big = Node("big", KIND_PRIMITIVE, list(range(17)), 20, params=np.full(Layout(17, 20, 2).genome_length, 10.0))
@@ -175,15 +191,15 @@ def test_the_compiled_fixed_point_controller_is_the_reference():
         fp = quantise(synthetic(np.random.default_rng(seed), extreme=extreme))
         nodes, links, prm, rates, lut = arrays(fp)
         y, z = np.zeros(fp.n_hidden, np.int64), np.zeros(fp.n_hidden, np.int64)
-        o, ist = np.zeros(fp.n_out, np.int64), np.zeros(fp.n_istate, np.int64)
+        o, u, ist = np.zeros(fp.n_out, np.int64), np.zeros(fp.n_out, np.int64), np.zeros(fp.n_istate, np.int64)
         ny, out = np.zeros(64, np.int64), np.zeros(3, np.int64)
-        fixed_reset(nodes, prm, lut, y, z, o, ist)
+        fixed_reset(nodes, prm, lut, y, z, o, u, ist)
         st = new_state(fp)
         rng = np.random.default_rng(0)
         for _ in range(2000):
             x = rng.integers(0, ONE + 1, 17)
             want = reference_step(fp, st, [int(v) for v in x])
-            leaf = fixed_step(nodes, links, prm, rates, lut, x.astype(np.int64), y, z, o, ist, ny, out, True)
+            leaf = fixed_step(nodes, links, prm, rates, lut, x.astype(np.int64), y, z, o, u, ist, ny, out, True)
             assert (int(out[0]), int(out[1]), int(out[2]), int(leaf)) == want
 
 

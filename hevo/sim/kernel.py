@@ -334,12 +334,13 @@ def run_kernel(
         fy = np.zeros(f_nh, dtype=np.int64)
         fz = np.zeros(f_nh, dtype=np.int64)
         fo = np.zeros(f_no, dtype=np.int64)
+        fu = np.zeros(f_no, dtype=np.int64)
         fist = np.zeros(n_istate, dtype=np.int64)
         fny = np.zeros(64, dtype=np.int64)
         fout = np.zeros(3, dtype=np.int64)
         xq = np.zeros(N_SENSORS, dtype=np.int64)
         if fixed:
-            fixed_reset(fnodes, fparams, flut, fy, fz, fo, fist)
+            fixed_reset(fnodes, fparams, flut, fy, fz, fo, fu, fist)
 
         l0 = light_start[s]
         n_l = light_start[s + 1] - l0
@@ -472,7 +473,7 @@ def run_kernel(
             if fixed:
                 for k in range(N_SENSORS):
                     xq[k] = np.int64(np.floor(sv[k] * 4096.0 + 0.5))
-                leaf = fixed_step(fnodes, flinks, fparams, frates, flut, xq, fy, fz, fo, fist, fny, fout, jbot)
+                leaf = fixed_step(fnodes, flinks, fparams, frates, flut, xq, fy, fz, fo, fu, fist, fny, fout, jbot)
                 for k in range(3):
                     wheels[k] = fout[k] / 4096.0
                 chosen = fist[root_slot] if root_arb else 0
