@@ -8,9 +8,13 @@ or int32, every product widened explicitly):
     output pre-activations u (arbitrators choose by)   Q12 in int32
     weights and biases                                 Q11 in int16   (genes in [-10, 10] -> |q| <= 20480)
     accumulators  sum w . x                            Q23 in int32   (bound checked: |sum| < 2^31)
-    hidden state y                                     Q12 in int32, saturated at +-Y_SAT (128.0)
+    hidden state y                                     Q20 in int32, saturated at +-Y_SAT (128.0)
     rate 0.2 / tau                                     Q15 in uint16  (at most 2.0 - 2^-15)
     rate * (S - y)                                     int64 product, then >> 15 with rounding
+
+y keeps 8 bits below Q12 because a slow neuron's step 0.2 / tau * (S - y) is small: in Q12 it rounded to 0
+while |S - y| < 0.02 (tau = 31.6), a dead band that biased a tree's slow memories (measured on a rescue tree:
+its fixed-point build solved 82.2 % of the samples its float twin solved 85.6 % of; with Q20, 84.6 %).
 
 sigma is a 257-entry Q12 table over [-8, 8] (step 1/16) with linear interpolation; beyond it saturates.
 So an arbitrator picks the child of the highest pre-activation u: the float tree's order of sigma(u), which
@@ -50,8 +54,9 @@ Q_X = 12
 Q_W = 11
 Q_ACC = Q_X + Q_W
 Q_RATE = 15
+Q_Y = 20
 ONE = 1 << Q_X
-Y_SAT = 128 << Q_X
+Y_SAT = 128 << Q_Y
 LUT_MIN = -8 << Q_X  # sigma table domain [-8, 8)
 LUT_SHIFT = 8  # Q12 / 16 per entry
 LUT_SIZE = 257

@@ -32,6 +32,7 @@ from codegen.fixed import (
     Q_RATE,
     Q_W,
     Q_X,
+    Q_Y,
     Y_SAT,
     FixedProgram,
 )
@@ -101,12 +102,12 @@ def _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, u, ny, jbot):
             acc += prm[p0 + i * a + j] * x[links[i0 + j]]
         for j in range(b):
             acc += prm[p0 + a * b + i * b + j] * z[h0 + j]
-        delta = _rsr(acc, Q_W) - y[h0 + i]
+        delta = _rsr(acc, Q_W + Q_X - Q_Y) - y[h0 + i]
         ny[i] = _sat(y[h0 + i] + _rsr(rates[h0 + i] * delta, Q_RATE), -Y_SAT, Y_SAT)
     hb = p0 + a * b + b * b
     for i in range(b):
         y[h0 + i] = ny[i]
-        z[h0 + i] = _sigma(lut, ny[i] + (prm[hb + i] << (Q_X - Q_W)))
+        z[h0 + i] = _sigma(lut, _rsr(ny[i], Q_Y - Q_X) + (prm[hb + i] << (Q_X - Q_W)))
     wo = hb + b
     bo = wo + c * b
     for k in range(c):

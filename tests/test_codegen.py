@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from codegen.emit import NameError_, c_name, generate
-from codegen.fixed import ONE, QuantisationError, new_state, quantise, reference_step
+from codegen.fixed import ONE, Y_SAT, QuantisationError, new_state, quantise, reference_step
 from codegen.harness import TARGETS, available, build_and_run, reference_run
 from hevo.ctrnn import Layout
 from hevo.pipeline import Resolver
@@ -99,7 +99,7 @@ def test_extreme_weights_saturate_the_state():
     for t in range(300):
         reference_step(fp, st, [ONE if (t // 7 + i) % 2 else 0 for i in range(17)])
         seen.update(abs(v) for v in st.y)
-    assert 128 * ONE in seen  # the hidden state hit its bound (0.2 / tau = 2 cannot be proved bounded)
+    assert Y_SAT in seen  # the hidden state hit its bound (0.2 / tau = 2 cannot be proved bounded)
 
 
 def test_a_product_not_widened_is_caught_on_the_16_bit_target(generated, tmp_path):
@@ -140,8 +140,8 @@ def test_an_arbitrator_whose_outputs_both_saturate_picks_the_higher_in_fixed_poi
     the float tree does, not the first of a tie."""
     genome = np.zeros(Layout(1, 1, 2).genome_length)
     genome[-2:] = [9.0, 12.0]  # output biases; the hidden-to-output weights are 0
-    prog = compile_program(Node("arb", KIND_ARBITRATOR, [0], 1, params=genome,
-                                children=[FollowWall().node("fw"), Turn(behaviour="turn-left").node("tl")]))  # fmt: skip
+    children = [FollowWall().node("fw"), Turn(behaviour="turn-left").node("tl")]
+    prog = compile_program(Node("arb", KIND_ARBITRATOR, [0], 1, params=genome, children=children))
     fp = quantise(prog)
     ctrl, st = Controller(prog), new_state(fp)
     for _ in range(5):
