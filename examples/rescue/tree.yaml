@@ -5,7 +5,8 @@
 #
 # Scale: the three maze primitives (Follow Wall, Turn Left, Turn Right), Solve Maze and Return to Room at the
 # paper's scale (10 runs x 100 genomes x 50 samples, 100 generations, 100 post-evaluation samples per
-# configuration); the main arbitrator (10 runs of 100 generations) and Exit Room at the reduced `defaults`
+# configuration; Solve Maze runs 200 generations: at 100 its best run solved 88.3 %, at 200 94.5 %, mean
+# 75.9 -> 83.1 %); the main arbitrator (10 runs of 100 generations) and Exit Room at the reduced `defaults`
 # below.  docs/reproduction.md states each node's scale beside the paper's.  Delete `defaults` and the per-node
 # runs/population/samples for the paper's scale everywhere.
 #
@@ -17,17 +18,20 @@
 # started a cell or two before the turn.  So the turns are evolved on the paths that turn (or start in the
 # junction), plus the two `inverse` mazes' turns into a side opening.  Solve Maze chooses its turns early, a
 # corridor before a junction with a wall ahead, so those paths start 5-25 cm before the turn's cell centre
-# (`turn_approach`); the side openings start 0-15 cm before it (`side_turn_approach`), where Return to Room
-# chooses them.  Started 5-25 cm before every turn, the turns solved side openings started 0-5 cm before the
-# centre 20 % (left) and 31 % (right) of the time (python tools/turn_window.py), and Return to Room over them
-# reached 69.5 % best; with the split ranges, 58 % and 83 %, and Return to Room 88.0 %, Solve Maze unchanged
-# (97.5 % before, 95.8 % now).  Started 0-15 cm before every turn, Solve Maze fell to 56-71 % in six runs.
+# (`turn_approach`); the side openings start from 5 cm past the centre to 15 cm before it
+# (`side_turn_approach`), where Return to Room chooses them.  Side openings started 0-5 cm before the centre /
+# up to 5 cm past it (python tools/turn_window.py), and Return to Room's best run over the turns:
 #
-# Return to Room's failures (50 samples per arm): most are at the first junction, reached along the cross
-# corridor with the way to the room a side opening.  The arbitrator steers by switching between the turns; in
-# failed samples it last chose the turn towards the room a median 3 cm past the junction's centre (it had
-# chosen it about 22 cm before, then the other turn as the first headed for the wall short of the opening),
-# in solved ones a median 14 cm before it.
+#   side openings started       Turn Left        Turn Right       Return to Room
+#   5-25 cm before, as the rest  20 % / -         31 % / -         69.5 %
+#   0-15 cm before               58 % / 15 %      83 % / 57 %      88.0 %
+#   5 cm past to 15 cm before    91 % / 53 %      88 % / 51 %      91.5 %  (shipped)
+#
+# Started 0-15 cm before every turn, Solve Maze fell to 56-71 % in six runs.  Over the 0-15 cm turns, most of
+# Return to Room's failures were at the central junction, reached along the cross corridor: it steers by
+# switching between the turns and last chose the turn towards the room a median 3 cm past the junction's
+# centre.  Over the shipped turns it chooses it a median 2 cm before the centre in solved samples, and 6 of the
+# 192 samples (50 per arm) that reach that junction fail there.
 #
 # Follow Wall is evolved with side alcoves as neutral ground, so it hugs one wall.  Evolved with
 # `task_options: {side_openings: wrong}` instead (it must pass openings on both sides; 93.5 % best), it did not
@@ -35,13 +39,15 @@
 # 55.4 % mean), and the arbitrator still gives Follow Wall 0.3 % of its cycles, steering by switching between
 # the two turns.
 #
-# The main arbitrator, 10 runs over these children: 81.5 % best on its 200 post-evaluation samples, runs at
-# 76.0, 0.5, 74.5, 78.5, 60.0, 0.0, 81.5, 62.0, 80.0 and 81.0 %; the two near 0 % never leave the room (the
-# derived fitness's first valid choice is also its local optimum).  Return to Room (88.0 %) caps the whole task.
+# The main arbitrator, 10 runs over these children: 86.5 % best on its 200 post-evaluation samples, runs at
+# 86.5, 0, 0, 0, 0, 0, 86.5, 2.0, 80.0 and 82.0 %; the six near 0 % stay in local optima of the derived
+# fitness (last stop's two never left the room: its first valid choice).  Over last stop's children
+# (Return to Room 88.0 %, Solve Maze 95.8 %) the same runs reached 81.5 % best and 59.4 % mean, 2 runs near
+# 0 %.  Return to Room (91.5 %) x Solve Maze (94.5 %) bounds the whole task near 86 %.
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
-#   results took 104 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
+#   results took 153 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
 tree: rescue
 root: rescue
 results: trained
@@ -68,7 +74,7 @@ nodes:
     task: solve-maze
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
     children: [follow-wall, turn-left, turn-right]
-    evolution: {runs: 10, population: 100, samples: 50, generations: 100}
+    evolution: {runs: 10, population: 100, samples: 50, generations: 200}
     posteval: {samples: 100}
   return-to-room:
     kind: evolved-arbitrator
@@ -90,7 +96,7 @@ nodes:
       mazes: &turn-mazes [leftturn0, leftturn1, "leftturn2:0", leftturn3, leftturn4, leftturn5, leftturn6,
                           "leftturn7:0", leftturn8, leftturn9, "inverse0:0", "inverse2:0"]
       turn_approach: [0.05, 0.25]
-      side_turn_approach: [0.0, 0.15]
+      side_turn_approach: [-0.05, 0.15]
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     evolution: {runs: 10, population: 100, samples: 50, generations: 100}
     posteval: {samples: 100}
@@ -100,7 +106,7 @@ nodes:
     task_options:
       mazes: *turn-mazes
       turn_approach: [0.05, 0.25]
-      side_turn_approach: [0.0, 0.15]
+      side_turn_approach: [-0.05, 0.15]
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     evolution: {runs: 10, population: 100, samples: 50, generations: 100}
     posteval: {samples: 100}
