@@ -18,7 +18,7 @@ its fixed-point build solved 82.2 % of the samples its float twin solved 85.6 % 
 
 sigma is a 257-entry Q12 table over [-8, 8] (step 1/16) with linear interpolation; beyond it saturates.
 So an arbitrator picks the child of the highest pre-activation u: the float tree's order of sigma(u), which
-Q12 outputs lose from u ~ 8.3, where several read 4095 and the first maximum would win.
+Q12 outputs lose where sigma flattens (every u above 7.9 reads 4095), and the first maximum would win.
 Rounding is `(v + (1 << (s - 1))) >> s` (arithmetic shift, as C on gcc, avr-gcc and XC16).  Interval
 analysis: the worst |sum| of every network is computed from its actual weights; a tree whose sum could
 overflow is refused, and the hidden state, whose bound cannot be proved when 0.2 / tau > 1, saturates.

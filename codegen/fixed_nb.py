@@ -125,8 +125,8 @@ def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, u, ist, ny, out, jbot)
     """One control cycle from Q12 inputs `x`: writes (left, right, clean) in Q12 to `out`, returns the leaf row.
 
     An arbitrator chooses by its outputs' pre-activations `u`, not by the Q12 outputs `o`: sigma is monotone, so
-    that is the float tree's order, which the Q12 table loses where it saturates (from u ~ 8.3 two outputs read
-    4095 and the first would win the tie)."""
+    that is the float tree's order, which the Q12 table loses where it saturates (every u above 7.9 reads 4095,
+    and the first would win the tie)."""
     locked = ist[0] >= 0
     n = 0
     while True:
