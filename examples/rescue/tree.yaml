@@ -5,10 +5,11 @@
 #
 # Scale: the three maze primitives (Follow Wall, Turn Left, Turn Right), Solve Maze and Return to Room at the
 # paper's scale (10 runs x 100 genomes x 50 samples, 100 generations, 100 post-evaluation samples per
-# configuration; Solve Maze runs 200 generations: at 100 its best run solved 88.3 %, at 200 94.5 %, mean
-# 75.9 -> 83.1 %); the main arbitrator (10 runs of 100 generations) and Exit Room at the reduced `defaults`
-# below.  docs/reproduction.md states each node's scale beside the paper's.  Delete `defaults` and the per-node
-# runs/population/samples for the paper's scale everywhere.
+# configuration), but Solve Maze runs 300 generations and Return to Room 200 (best / mean run solved at 100,
+# 200, 300 generations: Solve Maze 88.3 / 75.9 %, 94.5 / 83.1 %, 95.8 / 84.7 %; Return to Room 91.5 / 80.3 %,
+# 94.5 / 82.3 %); the main arbitrator (10 runs x 100 genomes, 100 generations) and Exit Room at the reduced
+# `defaults` below.  docs/reproduction.md states each node's scale beside the paper's.  Delete `defaults` and
+# the per-node runs/population/samples for the paper's scale everywhere.
 #
 # The turns: Return to Room's arbitrator can choose a turn only once it senses the junction's opening, so the
 # turn it chooses starts (is reset) at the junction itself, and every junction on the way back has a side
@@ -25,7 +26,7 @@
 #   side openings started       Turn Left        Turn Right       Return to Room
 #   5-25 cm before, as the rest  20 % / -         31 % / -         69.5 %
 #   0-15 cm before               58 % / 15 %      83 % / 57 %      88.0 %
-#   5 cm past to 15 cm before    91 % / 53 %      88 % / 51 %      91.5 %  (shipped)
+#   5 cm past to 15 cm before    91 % / 53 %      88 % / 51 %      91.5 %  (shipped; 94.5 % at 200 generations)
 #
 # Started 0-15 cm before every turn, Solve Maze fell to 56-71 % in six runs.  Over the 0-15 cm turns, most of
 # Return to Room's failures were at the central junction, reached along the cross corridor: it steers by
@@ -39,15 +40,15 @@
 # 55.4 % mean), and the arbitrator still gives Follow Wall 0.3 % of its cycles, steering by switching between
 # the two turns.
 #
-# The main arbitrator, 10 runs over these children: 86.5 % best on its 200 post-evaluation samples, runs at
-# 86.5, 0, 0, 0, 0, 0, 86.5, 2.0, 80.0 and 82.0 %; the six near 0 % stay in local optima of the derived
-# fitness (last stop's two never left the room: its first valid choice).  Over last stop's children
-# (Return to Room 88.0 %, Solve Maze 95.8 %) the same runs reached 81.5 % best and 59.4 % mean, 2 runs near
-# 0 %.  Return to Room (91.5 %) x Solve Maze (94.5 %) bounds the whole task near 86 %.
+# The main arbitrator, 10 runs x 100 genomes over these children: 91.0 % best on its 200 post-evaluation
+# samples, runs at 87.5, 86.0, 78.5, 21.0, 84.5, 84.5, 89.0, 91.0, 90.0 and 0 % (71.2 % mean).  With 60 genomes
+# over last stop's children (Return to Room 91.5 %, Solve Maze 94.5 %) it reached 86.5 % best, 33.7 % mean, six
+# runs near 0 % in local optima of the derived fitness.  Return to Room (94.5 %) x Solve Maze (95.8 %) is
+# 90.5 %: for the paper's 94 % both children must solve more.
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
-#   results took 153 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
+#   results took 219 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
 tree: rescue
 root: rescue
 results: trained
@@ -63,7 +64,7 @@ nodes:
     children: [exit-room, solve-maze, return-to-room]
     fitness: derived
     valid: {room: [exit-room], maze: [solve-maze], return: [return-to-room]}
-    evolution: {runs: 10, generations: 100}
+    evolution: {runs: 10, population: 100, generations: 100}
   exit-room:
     kind: evolved-primitive
     task: exit-room
@@ -74,14 +75,14 @@ nodes:
     task: solve-maze
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
     children: [follow-wall, turn-left, turn-right]
-    evolution: {runs: 10, population: 100, samples: 50, generations: 200}
+    evolution: {runs: 10, population: 100, samples: 50, generations: 300}
     posteval: {samples: 100}
   return-to-room:
     kind: evolved-arbitrator
     task: return-to-room
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     children: [follow-wall, turn-left, turn-right]
-    evolution: {runs: 10, population: 100, samples: 50, generations: 100}
+    evolution: {runs: 10, population: 100, samples: 50, generations: 200}
     posteval: {samples: 100}
   follow-wall:
     kind: evolved-primitive
