@@ -42,8 +42,8 @@
 #
 # The main arbitrator, 10 runs x 100 genomes over these children: 91.0 % best on its 200 post-evaluation
 # samples, runs at 87.5, 86.0, 78.5, 21.0, 84.5, 84.5, 89.0, 91.0, 90.0 and 0 % (71.2 % mean).  With 60 genomes
-# over last stop's children (Return to Room 91.5 %, Solve Maze 94.5 %) it reached 86.5 % best, 33.7 % mean, six
-# runs near 0 % in local optima of the derived fitness.  Return to Room (94.5 %) x Solve Maze (95.8 %) is
+# over Return to Room at 100 generations (91.5 %) and Solve Maze at 200 (94.5 %) it reached 86.5 % best, 33.7 %
+# mean, six runs near 0 % in local optima of the derived fitness.  Return to Room (94.5 %) x Solve Maze (95.8 %) is
 # 90.5 %: for the paper's 94 % both children must solve more.
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
