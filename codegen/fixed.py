@@ -13,8 +13,8 @@ or int32, every product widened explicitly):
     rate * (S - y)                                     int64 product, then >> 15 with rounding
 
 y keeps 8 bits below Q12 because a slow neuron's step 0.2 / tau * (S - y) is small: in Q12 it rounded to 0
-while |S - y| < 0.02 (tau = 31.6), a dead band that biased a tree's slow memories (measured on a rescue tree:
-its fixed-point build solved 82.2 % of the samples its float twin solved 85.6 % of; with Q20, 84.6 %).
+while |S - y| < 0.02 (tau = 31.6), a dead band that biased slow memories (a rescue tree whose float build
+solved 85.6 % of 500 samples solved 82.2 % in fixed point with y in Q12, 84.6 % with y in Q20).
 
 sigma is a 257-entry Q12 table over [-8, 8] (step 1/16) with linear interpolation; beyond it saturates.
 So an arbitrator picks the child of the highest pre-activation u: the float tree's order of sigma(u), which
