@@ -1,42 +1,5 @@
 """hevo: evolution of hybrid robotic controllers, from simulation onto a real e-puck."""
 
-from __future__ import annotations
-
-import hashlib
-import os
-from pathlib import Path
-
-import numba
+from hevo.sim import jitopts as _jitopts  # noqa: F401  (sets the kernel cache before any kernel is compiled)
 
 __version__ = "0.1.0"
-
-_SOURCES = (Path(__file__).parent, Path(__file__).parent.parent / "codegen")
-
-
-def numba_cache_dir(sources: tuple[Path, ...] = _SOURCES) -> Path:
-    """Where compiled kernels are cached: a directory named by a hash of every source they are built from.
-
-    Numba's own cache checks only the timestamp of the file that defines a kernel, not of the functions it
-    inlines from other modules (hevo.program, codegen.fixed_nb, ...): after such an edit it would serve stale
-    machine code.  A new hash is a new, empty cache, so an edit anywhere recompiles."""
-    digest = hashlib.sha256()
-    for root in sources:
-        for f in sorted(root.rglob("*.py")):
-            digest.update(str(f.relative_to(root)).encode())
-            digest.update(f.read_bytes())
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    return base / "hevo" / "numba" / digest.hexdigest()[:16]
-
-
-def _use_hashed_cache() -> None:
-    if os.environ.get("NUMBA_CACHE_DIR"):  # a directory the user chose wins
-        return
-    path = numba_cache_dir()
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError:  # no writable home: numba's own locations
-        return
-    numba.config.CACHE_DIR = str(path)
-
-
-_use_hashed_cache()

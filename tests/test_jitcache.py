@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from hevo import numba_cache_dir
+from hevo.sim.jitopts import numba_cache_dir
 
 
 def test_the_cache_directory_changes_with_any_source(tmp_path):
