@@ -44,7 +44,10 @@
 # samples, runs at 87.5, 86.0, 78.5, 21.0, 84.5, 84.5, 89.0, 91.0, 90.0 and 0 % (71.2 % mean).  With 60 genomes
 # over Return to Room at 100 generations (91.5 %) and Solve Maze at 200 (94.5 %) it reached 86.5 % best, 33.7 %
 # mean, six runs near 0 % in local optima of the derived fitness.  Return to Room (94.5 %) x Solve Maze (95.8 %) is
-# 90.5 %: for the paper's 94 % both children must solve more.
+# 90.5 %: for the paper's 94 % both children must solve more.  Solve Maze at 450 generations (97.5 % best) and
+# Return to Room at 250 (94.5 %) did not get there: the main arbitrator over them, evolved the same way, reached
+# 85.5 % best and 26.9 % mean, seven runs under 10 % in local optima of the derived fitness, so they are not
+# shipped.
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
