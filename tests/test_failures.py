@@ -1,0 +1,54 @@
+"""tools/failures.py: where a tree's root fails, and when its arbitrator hands each phase over."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hevo.pipeline import read_result
+from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
+from hevo.tree import load_tree
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))
+from failures import handoff, root_child  # noqa: E402
+
+
+def test_root_child_maps_every_leaf_row_to_the_root_child_whose_subtree_holds_it():
+    def node(name, children=()):
+        kind = KIND_ARBITRATOR if children else KIND_PRIMITIVE
+        n = Node(name, kind, [0], 1, children=list(children))
+        n.params = np.zeros(n.param_length())
+        return n
+
+    prog = compile_program(node("root", [node("a"), node("inner", [node("leaf"), node("leaf2")])]))
+    rows = {n.split("/")[-1]: i for i, n in enumerate(prog.names)}
+    leaves = np.array([rows["a"], rows["leaf"], rows["leaf2"], -1])
+    assert root_child(prog, leaves).tolist() == [0, 1, 1, -1]
+
+
+def test_handoff_counts_back_to_the_choice_held_at_the_phase_start_or_on_to_the_first_valid_choice():
+    chosen = np.array([0, 0, 1, 1, 1, 0, 2, 2])
+    assert handoff(chosen, {1}, 3, 5) == -1  # chosen at cycle 2, one before the phase began at 3
+    assert handoff(chosen, {2}, 3, 8) == 3  # first valid at cycle 6
+    assert handoff(chosen, {2}, 3, 6) is None  # not within the phase
+    assert handoff(chosen, {0}, 0, 2) == 0
+
+
+def test_the_tool_finds_as_many_failures_as_the_shipped_rescue_tree_post_evaluates():
+    tree = ROOT / "examples/rescue/tree.yaml"
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "failures.py"), str(tree)],
+        check=True, capture_output=True, text=True, timeout=300,
+    ).stdout  # fmt: skip
+    m = re.search(r"(\d+) post-evaluation samples, ([\d.]+)% solved", out)
+    n, rate = int(m.group(1)), float(m.group(2)) / 100
+    assert abs(rate - read_result(load_tree(tree), "rescue")["best_solve_rate"]) < 1e-9 + 0.0005
+    fails = int(re.search(r"(\d+) failures", out).group(1))
+    assert fails == round(n * (1 - rate))
+    counted = [int(v) for v in re.findall(r"^\s+(\d+)\s+(?:room|maze|return)\s", out, re.M)]
+    assert sum(counted) == fails
+    phases = re.findall(r"^\s+(room|maze|return)\s+(exit-room|solve-maze|return-to-room)\s", out, re.M)
+    assert phases == [("room", "exit-room"), ("maze", "solve-maze"), ("return", "return-to-room")]

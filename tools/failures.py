@@ -1,0 +1,107 @@
+"""Where a trained tree's root fails its task, and when its arbitrator hands each phase to a valid child.
+
+The root's post-evaluation samples (the ones its solve rate is measured on) are stepped once with recording.
+Every unsolved sample is grouped by the phase it ended in, how it ended and the maze cell it ended in (a
+wrong-way ending stops on entering the first wrong cell, so the cell names the junction that was failed).  For
+a root evolved with the derived fitness, each phase entered then gets its handoff: the cycle, relative to the
+phase's first cycle, at which a child valid in that phase took the control it held from then on (negative:
+chosen before the robot entered the phase), solved and failed samples apart.  A child handed the robot far
+from where its own task starts it is one cause of a whole task failing more often than its children do.
+
+    python tools/failures.py [TREE]
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from hevo.evaluate import Subject, evaluate, posteval_samples
+from hevo.pipeline import Resolver
+from hevo.program import K_CHILD, K_END, K_NOUT, Program
+from hevo.sim.world import COLLIDED, REACHED_GOAL, TIME_EXPIRED, WRONG_WAY
+from hevo.tree import load_tree
+
+ENDINGS = {TIME_EXPIRED: "out of time", REACHED_GOAL: "goal", COLLIDED: "collision", WRONG_WAY: "wrong way"}
+
+
+def root_child(prog: Program, leaves: np.ndarray) -> np.ndarray:
+    """Per recorded cycle, the index of the root's child whose subtree holds control (-1 after the end)."""
+    kids = prog.links[prog.nodes[0, K_CHILD] : prog.nodes[0, K_CHILD] + prog.nodes[0, K_NOUT]]
+    out = np.full(leaves.shape, -1)
+    for i, k in enumerate(kids):
+        out[(leaves >= k) & (leaves < prog.nodes[k, K_END])] = i
+    return out
+
+
+def handoff(chosen: np.ndarray, valid: set[int], t0: int, t_end: int) -> int | None:
+    """Cycle (relative to t0) from which a valid child held control through t0 or first took it after t0;
+    None if no valid child held control in [t0, t_end)."""
+    if t0 >= t_end:
+        return None
+    if chosen[t0] in valid:
+        t = t0
+        while t > 0 and chosen[t - 1] == chosen[t0]:
+            t -= 1
+        return t - t0
+    later = np.flatnonzero(np.isin(chosen[t0:t_end], list(valid)))
+    return int(later[0]) if later.size else None
+
+
+def quartiles(x: list[int]) -> str:
+    if not x:
+        return "-"
+    q = np.percentile(x, [25, 50, 75])
+    return f"{q[1]:+.0f} ({q[0]:+.0f} .. {q[2]:+.0f})"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("tree", nargs="?", default=Path("examples/rescue/tree.yaml"), type=Path)
+    args = ap.parse_args()
+    tree = load_tree(args.tree)
+    res = Resolver(tree)
+    spec = tree.nodes[tree.root]
+    task = spec.make_task()
+    subject = Subject(spec, task, res.program())
+    batch = posteval_samples(subject, spec.posteval.samples)
+    ev = evaluate(subject, np.zeros((1, 0)), batch, record=batch.size)
+    out, solved = ev.outcomes, ev.solved[0]
+    phases = task.phases or ("task",)
+    print(f"{args.tree}: {tree.root}, {batch.size} post-evaluation samples, {solved.mean():.1%} solved")
+
+    poses = ev.recording.poses
+    last = np.maximum(out.steps - 1, 0)
+    end_xy = poses[np.arange(batch.size), last, :2]
+    cell = np.rint(end_xy / batch.region_geom[:, 2:3]).astype(int)
+    fails = Counter(
+        (phases[out.phase[e]], ENDINGS[int(out.status[e])], tuple(int(v) for v in cell[e]))
+        for e in np.flatnonzero(~solved)
+    )
+    print(f"\n{int((~solved).sum())} failures, by the phase each ended in, how, and its last maze cell:")
+    for (ph, how, c), n in sorted(fails.items(), key=lambda kv: -kv[1]):
+        print(f"  {n:4d}  {ph:<8} {how:<12} cell {c}")
+
+    if not spec.valid:
+        return
+    chosen = root_child(subject.program, ev.recording.leaves)
+    starts = np.concatenate([np.zeros((batch.size, 1), int), np.cumsum(out.phase_steps, axis=1)], axis=1)
+    print("\nHandoff: cycles from a phase's first cycle to when a valid child took the control it kept")
+    print("(negative: before the robot entered the phase); median (quartiles) over the samples that entered it")
+    print(f"  {'phase':<8} {'valid':<28} {'solved':>24} {'failed':>24}  never valid")
+    for p, ph in enumerate(phases):
+        kids = {spec.children.index(k) for k in spec.valid.get(ph, [])}
+        entered = np.flatnonzero(out.phase >= p)
+        lags = {e: handoff(chosen[e], kids, int(starts[e, p]), int(starts[e, p + 1])) for e in entered}
+        ok = [v for e, v in lags.items() if v is not None and solved[e]]
+        bad = [v for e, v in lags.items() if v is not None and not solved[e]]
+        never = sum(v is None for v in lags.values())
+        names = ", ".join(spec.valid.get(ph, []))
+        print(f"  {ph:<8} {names:<28} {quartiles(ok):>24} {quartiles(bad):>24}  {never}")
+
+
+if __name__ == "__main__":
+    main()
