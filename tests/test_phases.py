@@ -168,3 +168,26 @@ def test_return_to_room_start_heading(heading):
     assert (facing_out | facing_in).all()
     want = {"out": facing_out.all(), "in": facing_in.all(), "both": facing_out.any() and facing_in.any()}
     assert want[heading]
+
+
+def test_rescue_maze_starts_past_the_door_facing_the_maze_and_ends_at_the_lit_arm():
+    T = TASKS["rescue-maze"]
+    task = T(T.Opts(start_depth=[0.02, 0.08], heading_jitter_deg=25.0))
+    batch = task.samples([keyed(4, 3, k) for k in range(40)], [k % 4 for k in range(40)])
+    full = TASKS["rescue"]().samples([keyed(4, 3, k) for k in range(40)], [k % 4 for k in range(40)])
+    assert task.n_configs == 4 and batch.n_phases.tolist() == [1] * 40 and (batch.phase_on_near == -1).all()
+    for k in range(40):
+        cs = batch.region_geom[k, 2]
+        door_y = (-5 - 0.5) * cs  # the start corridor's bottom edge, where the room's exit is
+        assert 0.02 - 1e-9 <= batch.start[k, 1] - door_y <= 0.08 + 1e-9
+        assert abs(batch.start[k, 0]) <= 0.05 + 1e-9
+        assert abs(np.degrees(batch.start[k, 2]) - 90) <= 25 + 1e-9
+        # the same arena and teammate as the whole rescue; the teammate's cell is the goal, the other arms wrong
+        assert np.allclose(batch.goal[k], batch.teammate[k]) and np.allclose(batch.teammate[k], full.teammate[k])
+        assert region(batch, k, 0, *batch.teammate[k]) == REGION_GOAL
+        ends = [(3 * cs, 1 * cs), (3 * cs, -3 * cs), (-3 * cs, 1 * cs), (-3 * cs, -3 * cs)]
+        others = [e for e in ends if np.hypot(*(np.array(e) - batch.teammate[k])) > 0.05]
+        assert [region(batch, k, 0, *e) for e in others] == [REGION_WRONG] * 3
+        assert region(batch, k, 0, 0.0, door_y - 0.2) == REGION_NEUTRAL  # backing into the room ends nothing
+        assert batch.light_start[k + 1] - batch.light_start[k] == 2
+    assert len({tuple(np.round(t, 1)) for t in batch.teammate}) == 4

@@ -291,8 +291,35 @@ class ReturnToRoom(_RescueArena):
         return f_maze(out, batch.goal_dist[out.sample], max_steps)
 
 
+class RescueMazeOpts(RescueOpts):
+    start_depth: Range = [0.0, 0.1]  # m past the door line, up the start corridor
+    heading_jitter_deg: float = Field(30.0, ge=0.0, le=180.0)  # about facing up the corridor
+
+
+class RescueMaze(_RescueArena):
+    """The rescue's maze phase alone: from just inside the start corridor, the room open behind, to the
+    teammate's arm; f_maze (4 configurations, one per light combination).  "Solve Maze" evolved in the maze
+    file starts at the start cell's centre; in the whole rescue it is handed the robot here."""
+
+    name = "rescue-maze"
+    Opts = RescueMazeOpts
+    default_steps = 1000
+
+    def _add(self, b, rng, cfg, n_rows):
+        o = self.opts
+        add_rescue_sample(
+            b, self.maze, cfg, rng, cfg=cfg, n_ir_rows=n_rows, mode="maze", side=tuple(o.side),
+            box_side=tuple(o.box_side), three_boxes_above=o.three_boxes_above, start_depth=tuple(o.start_depth),
+            heading_jitter_deg=o.heading_jitter_deg,
+        )  # fmt: skip
+
+    def fitness(self, out, batch, max_steps):
+        return f_maze(out, batch.goal_dist[out.sample], max_steps)
+
+
 Rescue.mode = "rescue"
 ReturnToRoom.mode = "return"
+RescueMaze.mode = "maze"
 
 
 class RoomsOpts(Options):
@@ -391,7 +418,7 @@ class TwoRooms(_Cleaning):
 TASKS: dict[str, type[Task]] = {
     t.name: t
     for t in (
-        SolveMaze, TurnLeft, TurnRight, FollowWall, ExitRoom, Rescue, ReturnToRoom, MoveToButton, OpenDoor,
+        SolveMaze, TurnLeft, TurnRight, FollowWall, ExitRoom, Rescue, ReturnToRoom, RescueMaze, MoveToButton, OpenDoor,
         ChangeRoom, CleanRoom, TwoRooms,
     )
 }  # fmt: skip

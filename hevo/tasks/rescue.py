@@ -12,6 +12,9 @@ own region labels and waypoint:
 "Return to Room" is the same arena with the robot (and its teammate) starting at the end of one of the four
 arms with a random heading, in the return phase only: in the whole rescue the robot meets its teammate facing
 the arm's dead end, so Return to Room must start by turning round.
+
+The maze phase alone (`mode="maze"`) starts the robot where the main arbitrator hands it to "Solve Maze" in
+the whole rescue: just past the door line in the start corridor, the room open behind it, facing the maze.
 """
 
 from __future__ import annotations
@@ -55,6 +58,8 @@ def add_rescue_sample(
     box_side: tuple[float, float] = (0.05, 0.2),
     three_boxes_above: float = 1.1,
     start_heading: str = "any",
+    start_depth: tuple[float, float] = (0.0, 0.1),
+    heading_jitter_deg: float = 30.0,
 ) -> None:
     """One sample of the rescue (`mode="rescue"`) or of Return to Room (`mode="return"`) on `path` of `m`."""
     s = CELL + rng.uniform(-CELL_JITTER, CELL_JITTER)
@@ -145,6 +150,16 @@ def add_rescue_sample(
         labels, waypoints, phase_on_near = layers[2], [exit_pt], -1
         goal, goal_dist = exit_pt, float(np.hypot(exit_pt[0] - px, exit_pt[1] - py))
         lights = np.zeros((0, 2))
+    elif mode == "maze":
+        # past the door line by `start_depth`, facing up the start corridor
+        px = x_door + rng.uniform(-START_JITTER, START_JITTER)
+        py = y_door + rng.uniform(*start_depth)
+        start = (px, py, np.pi / 2 + np.radians(rng.uniform(-heading_jitter_deg, heading_jitter_deg)))
+        labels = layers[1].copy()
+        gx, gy = m.cells[goal_cell]
+        labels[gy - lo[1], gx - lo[0]] = REGION_GOAL
+        waypoints, phase_on_near = [teammate], -1
+        goal, goal_dist = teammate, float(np.hypot(teammate[0] - px, teammate[1] - py))
     else:
         raise ValueError(f"unknown mode {mode!r}")
     rows, offs = sensor_personality(rng, n_ir_rows)
