@@ -4,9 +4,10 @@ The root's post-evaluation samples (the ones its solve rate is measured on) are 
 Every unsolved sample is grouped by the phase it ended in, how it ended and the maze cell it ended in (a
 wrong-way ending stops on entering the first wrong cell, so the cell names the junction that was failed).  For
 a root evolved with the derived fitness, each phase entered then gets its handoff: the cycle, relative to the
-phase's first cycle, at which a child valid in that phase took the control it held from then on (negative:
-chosen before the robot entered the phase), solved and failed samples apart.  A child handed the robot far
-from where its own task starts it is one cause of a whole task failing more often than its children do.
+phase's first cycle, at which a child valid in that phase first held control (negative: chosen before the
+robot entered the phase), solved and failed samples apart, and how many samples chose an invalid child after
+it (choosing the valid one again resets it).  A child handed the robot far from where its own task starts it,
+or reset on the way, is how a whole task fails more often than its children do.
 
     python tools/failures.py [TREE]
 """
@@ -89,18 +90,26 @@ def main() -> None:
         return
     chosen = root_child(subject.program, ev.recording.leaves)
     starts = np.concatenate([np.zeros((batch.size, 1), int), np.cumsum(out.phase_steps, axis=1)], axis=1)
-    print("\nHandoff: cycles from a phase's first cycle to when a valid child took the control it kept")
-    print("(negative: before the robot entered the phase); median (quartiles) over the samples that entered it")
-    print(f"  {'phase':<8} {'valid':<28} {'solved':>24} {'failed':>24}  never valid")
+    print("\nHandoff: cycles from a phase's first cycle to when a valid child first held control (negative: chosen")
+    print("before the robot entered the phase), median (quartiles) over the samples that entered the phase; then")
+    print("how many samples never chose a valid child in it, and how many chose an invalid one after the handoff")
+    print(f"  {'phase':<8} {'valid':<16} {'solved':>22} {'failed':>22}  never  invalid after (solved / failed)")
     for p, ph in enumerate(phases):
         kids = {spec.children.index(k) for k in spec.valid.get(ph, [])}
-        entered = np.flatnonzero(out.phase >= p)
-        lags = {e: handoff(chosen[e], kids, int(starts[e, p]), int(starts[e, p + 1])) for e in entered}
+        lags, after = {}, Counter()
+        for e in np.flatnonzero(out.phase >= p):
+            t0, t1 = int(starts[e, p]), int(starts[e, p + 1])
+            lags[e] = lag = handoff(chosen[e], kids, t0, t1)
+            if lag is not None and not np.isin(chosen[e, t0 + max(lag, 0) : t1], list(kids)).all():
+                after[bool(solved[e])] += 1
         ok = [v for e, v in lags.items() if v is not None and solved[e]]
         bad = [v for e, v in lags.items() if v is not None and not solved[e]]
         never = sum(v is None for v in lags.values())
         names = ", ".join(spec.valid.get(ph, []))
-        print(f"  {ph:<8} {names:<28} {quartiles(ok):>24} {quartiles(bad):>24}  {never}")
+        print(
+            f"  {ph:<8} {names:<16} {quartiles(ok):>22} {quartiles(bad):>22}  {never:5d}  "
+            f"{after[True]} / {after[False]}"
+        )
 
 
 if __name__ == "__main__":
