@@ -1,4 +1,5 @@
-"""tools/failures.py: where a tree's root fails, and when its arbitrator hands each phase over."""
+"""tools/failures.py and tools/handed.py: where a tree's root fails, how its arbitrator hands each phase over, and
+what the handover costs a child."""
 
 import re
 import subprocess
@@ -52,3 +53,19 @@ def test_the_tool_finds_as_many_failures_as_the_shipped_rescue_tree_post_evaluat
     assert sum(counted) == fails
     phases = re.findall(r"^\s+(room|maze|return)\s+(exit-room|solve-maze|return-to-room)\s", out, re.M)
     assert phases == [("room", "exit-room"), ("maze", "solve-maze"), ("return", "return-to-room")]
+
+
+def test_handed_reproduces_the_own_post_evaluation_and_adds_a_row_per_option_set():
+    tree = ROOT / "examples/rescue/tree.yaml"
+    out = subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "handed.py"), str(tree), "--options", '{"heading_jitter_deg": 0.0}'],
+        check=True, capture_output=True, text=True, timeout=300,
+    ).stdout  # fmt: skip
+    rows = re.findall(r"^\s+([\d.]+)%\s+(\S+)(.*)$", out, re.M)
+    assert [(task, opts.strip()) for _, task, opts in rows] == [
+        ("solve-maze", ""), ("rescue-maze", ""), ("rescue-maze", '{"heading_jitter_deg": 0.0}')
+    ]  # fmt: skip
+    assert all(0.0 <= float(r) <= 100.0 for r, _, _ in rows)
+    # on its own task, the node's own post-evaluation samples: its recorded solve rate
+    own = 100 * read_result(load_tree(tree), "solve-maze")["best_solve_rate"]
+    assert abs(float(rows[0][0]) - own) <= 0.05 + 1e-9
