@@ -61,7 +61,8 @@ def add_rescue_sample(
     start_depth: tuple[float, float] = (0.0, 0.1),
     heading_jitter_deg: float = 30.0,
 ) -> None:
-    """One sample of the rescue (`mode="rescue"`) or of Return to Room (`mode="return"`) on `path` of `m`."""
+    """One sample of the rescue (`mode="rescue"`), of Return to Room (`mode="return"`) or of the maze phase
+    alone (`mode="maze"`) on `path` of `m`."""
     s = CELL + rng.uniform(-CELL_JITTER, CELL_JITTER)
     cells = m.paths[path]
     start_cell = cells[0]
