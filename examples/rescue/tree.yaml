@@ -49,6 +49,15 @@
 # 85.5 % best and 26.9 % mean, seven runs under 10 % in local optima of the derived fitness, so they are not
 # shipped.
 #
+# Where the whole task fails (python tools/failures.py): 15 of the 18 failed post-evaluation samples fail in the
+# maze, 4 of them after the main arbitrator chose another child in the maze (which resets Solve Maze).  It hands
+# the robot to Solve Maze 3-7 cm past the door line; Solve Maze's own task starts it 10-20 cm past.  There Solve
+# Maze solves 93.4 % against 96.2 % on its own task, 94.9 % when started 10-15 cm past it (python
+# tools/handed.py --samples 250, 1000 samples each).  Evolved on `rescue-maze` itself (the maze phase from where
+# it is handed over; end_on_collision, 10 runs x 250 generations, 63 min), Solve Maze reached 92.8 % best on its
+# post-evaluation but 91.6 % on rescue-maze as the whole task runs it (no end on collision), so it is not
+# shipped.
+#
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
 #   results took 219 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
