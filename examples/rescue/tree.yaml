@@ -56,7 +56,9 @@
 # tools/handed.py --samples 250, 1000 samples each).  Evolved on `rescue-maze` itself (the maze phase from where
 # it is handed over; end_on_collision, 10 runs x 250 generations, 63 min), Solve Maze reached 92.8 % best on its
 # post-evaluation but 91.6 % on rescue-maze as the whole task runs it (no end on collision), so it is not
-# shipped.
+# shipped.  The main arbitrator over the shipped children with the paper's 50 samples (5 runs x 100 genomes x 80
+# generations, 63.9 min) solved 87.5, 0, 65.5, 0.5 and 85.0 %: two of five runs still in local optima of the
+# derived fitness, and none better than the 20-sample runs, so it is not shipped either.
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
