@@ -85,17 +85,26 @@ class Program:
     def size(self) -> int:
         return self.nodes.shape[0]
 
+    def root_child(self, leaves: np.ndarray) -> np.ndarray:
+        """Per entry of an active-leaf log (-1 after an episode ended), the index of the root's child whose
+        subtree held control (-1 there too); all 0 when the root is not an arbitrator."""
+        if self.nodes[0, K_KIND] != KIND_ARBITRATOR:
+            return np.where(leaves >= 0, 0, -1)
+        kids = self.links[self.nodes[0, K_CHILD] : self.nodes[0, K_CHILD] + self.nodes[0, K_NOUT]]
+        out = np.full(leaves.shape, -1)
+        for i, k in enumerate(kids):
+            out[(leaves >= k) & (leaves < self.nodes[k, K_END])] = i
+        return out
+
     def active_shares(self, leaves: np.ndarray) -> dict[str, float]:
         """Share of recorded control cycles in which each child of the root held control, from a recording's
         active-leaf log (-1 after an episode ended): shows which sub-controllers an arbitrator actually uses."""
         if self.nodes[0, K_KIND] != KIND_ARBITRATOR:
             return {}
         kids = self.links[self.nodes[0, K_CHILD] : self.nodes[0, K_CHILD] + self.nodes[0, K_NOUT]]
-        live = leaves[leaves >= 0]
-        n = max(live.size, 1)
-        return {
-            self.names[k].split("/")[1]: float(((live >= k) & (live < self.nodes[k, K_END])).sum() / n) for k in kids
-        }
+        chosen = self.root_child(leaves)
+        n = max(int((chosen >= 0).sum()), 1)
+        return {self.names[k].split("/")[1]: float((chosen == i).sum() / n) for i, k in enumerate(kids)}
 
     def with_genome(self, genome: np.ndarray) -> np.ndarray:
         """The parameter array with `genome` written into the evolving node's block."""

@@ -14,7 +14,7 @@ from hevo.tree import load_tree
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
-from failures import handoff, root_child  # noqa: E402
+from failures import handoff  # noqa: E402
 
 
 def test_root_child_maps_every_leaf_row_to_the_root_child_whose_subtree_holds_it():
@@ -27,7 +27,7 @@ def test_root_child_maps_every_leaf_row_to_the_root_child_whose_subtree_holds_it
     prog = compile_program(node("root", [node("a"), node("inner", [node("leaf"), node("leaf2")])]))
     rows = {n.split("/")[-1]: i for i, n in enumerate(prog.names)}
     leaves = np.array([rows["a"], rows["leaf"], rows["leaf2"], -1])
-    assert root_child(prog, leaves).tolist() == [0, 1, 1, -1]
+    assert prog.root_child(leaves).tolist() == [0, 1, 1, -1]
 
 
 def test_handoff_counts_back_to_the_choice_held_at_the_phase_start_or_on_to_the_first_valid_choice():

@@ -22,20 +22,10 @@ import numpy as np
 
 from hevo.evaluate import Subject, evaluate, posteval_samples
 from hevo.pipeline import Resolver
-from hevo.program import K_CHILD, K_END, K_NOUT, Program
 from hevo.sim.world import COLLIDED, REACHED_GOAL, TIME_EXPIRED, WRONG_WAY
 from hevo.tree import load_tree
 
 ENDINGS = {TIME_EXPIRED: "out of time", REACHED_GOAL: "goal", COLLIDED: "collision", WRONG_WAY: "wrong way"}
-
-
-def root_child(prog: Program, leaves: np.ndarray) -> np.ndarray:
-    """Per recorded cycle, the index of the root's child whose subtree holds control (-1 after the end)."""
-    kids = prog.links[prog.nodes[0, K_CHILD] : prog.nodes[0, K_CHILD] + prog.nodes[0, K_NOUT]]
-    out = np.full(leaves.shape, -1)
-    for i, k in enumerate(kids):
-        out[(leaves >= k) & (leaves < prog.nodes[k, K_END])] = i
-    return out
 
 
 def handoff(chosen: np.ndarray, valid: set[int], t0: int, t_end: int) -> int | None:
@@ -88,7 +78,7 @@ def main() -> None:
 
     if not spec.valid:
         return
-    chosen = root_child(subject.program, ev.recording.leaves)
+    chosen = subject.program.root_child(ev.recording.leaves)
     starts = np.concatenate([np.zeros((batch.size, 1), int), np.cumsum(out.phase_steps, axis=1)], axis=1)
     print("\nHandoff: cycles from a phase's first cycle to when a valid child first held control (negative: chosen")
     print("before the robot entered the phase), median (quartiles) over the samples that entered the phase; then")

@@ -19,6 +19,7 @@ import numpy as np
 from hevo.evaluate import Subject, evaluate, posteval_samples
 from hevo.pipeline import Resolver, read_result
 from hevo.program import compile_program
+from hevo.tasks import TASKS
 from hevo.tree import load_tree
 
 
@@ -33,11 +34,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("tree", nargs="?", default=Path("examples/rescue/tree.yaml"), type=Path)
     ap.add_argument("--node", default="solve-maze")
-    ap.add_argument("--task", default="rescue-maze", help="the task that starts where the parent hands over")
+    ap.add_argument("--task", default="rescue-maze", choices=sorted(TASKS), help="where the parent hands over")
     ap.add_argument("--options", action="append", default=[], type=json.loads, help="task options (JSON)")
     ap.add_argument("--samples", type=int, help="per configuration (default: the node's post-evaluation's)")
     args = ap.parse_args()
     res = Resolver(load_tree(args.tree))
+    if args.node not in res.tree.nodes or read_result(res.tree, args.node) is None:
+        ap.error(f"--node {args.node}: not an evolved node with a result in {args.tree}")
     spec = res.tree.nodes[args.node]
     n = args.samples or spec.posteval.samples
     print(f"{args.tree}: {args.node}'s selected controller, {n} samples per configuration")

@@ -13,27 +13,24 @@ cell centre (`turn_approach`), and prints the solve rates.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
-import numpy as np
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
 
-from hevo.evaluate import Subject, evaluate, posteval_samples
-from hevo.pipeline import Resolver, read_result
-from hevo.program import compile_program
-from hevo.tree import load_tree
+from hevo.pipeline import Resolver  # noqa: E402
+from hevo.tree import load_tree  # noqa: E402
+from tools.handed import solve_rate  # noqa: E402
 
 SIDE_OPENINGS = ["inverse0:0", "inverse2:0"]
 BANDS = [(-0.05, 0.0), (0.0, 0.05), (0.05, 0.1), (0.1, 0.15), (0.15, 0.25)]
 
 
-def solve_rate(res: Resolver, node: str, mazes: list[str], band: tuple[float, float], samples: int) -> float:
-    spec = res.tree.nodes[node]
-    opts = {**spec.task_options, "mazes": mazes, "turn_approach": list(band), "side_turn_approach": list(band)}
-    config = spec.model_copy(update={"task_options": opts})
-    subject = Subject(config, config.make_task(), compile_program(res.node(node, evolving=True)))
-    genome = np.asarray(read_result(res.tree, node)["genome"], dtype=np.float64)
-    ev = evaluate(subject, genome[None], posteval_samples(subject, samples))
-    return float(ev.solved.mean())
+def band_rate(res: Resolver, node: str, mazes: list[str], band: tuple[float, float], samples: int) -> float:
+    opts = {**res.tree.nodes[node].task_options, "mazes": mazes, "turn_approach": list(band),
+            "side_turn_approach": list(band)}  # fmt: skip
+    return solve_rate(res, node, res.tree.nodes[node].task, opts, samples)
 
 
 def main() -> None:
@@ -49,7 +46,7 @@ def main() -> None:
         own = res.tree.nodes[node].make_task().opts.mazes
         groups = {"side openings": SIDE_OPENINGS, "the others": [m for m in own if m not in SIDE_OPENINGS]}
         for label, mazes in groups.items():
-            rates = [solve_rate(res, node, mazes, band, args.samples) for band in BANDS]
+            rates = [band_rate(res, node, mazes, band, args.samples) for band in BANDS]
             print(f"{node:<12} {label:<15} " + " ".join(f"{r:>12.1%}" for r in rates))
 
 
