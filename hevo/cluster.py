@@ -162,11 +162,11 @@ def evolve_tree_distributed(
             res.node(name)  # a clear error now when the referenced result is missing
             continue
         assert isinstance(spec, NodeConfig)
-        kids = [selected[c] for c in spec.children if c in selected]
+        kids = [selected[c] for c in spec.depends if c in selected]
         if only is not None:
-            waiting = [c for c in spec.children if res.result_hash(c) is None]
+            waiting = [c for c in spec.depends if res.result_hash(c) is None]
             if waiting:
-                raise ConfigError(f"{name}: its children {', '.join(waiting)} have no current result")
+                raise ConfigError(f"{name}: {', '.join(waiting)} (which it needs) have no current result")
         fresh = name in forced and start is not None
         prep = client.submit(prepare_task, ref, name, name in forced, fresh, threads, *kids,
                              key=f"prepare-{tree.name}-{name}-{token}", pure=False)  # fmt: skip

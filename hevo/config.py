@@ -75,6 +75,9 @@ class NodeConfig(_Strict):
     fitness: Literal["task", "derived"] = "task"
     valid: dict[str, list[str]] = Field(default_factory=dict)  # derived fitness: task phase -> valid children
     steps: int | None = Field(None, ge=1)
+    # incremental evolution (tree files only): every run's initial population is this node's selected genome
+    # and mutants of it, instead of random genomes; it must be an evolved node of the same network shape
+    start_from: str | None = None
     ctrnn: CTRNNOptions = Field(default_factory=CTRNNOptions)
     evolution: Evolution = Field(default_factory=Evolution)
     posteval: PostEvaluation = Field(default_factory=PostEvaluation)
@@ -138,6 +141,11 @@ class NodeConfig(_Strict):
 
     # -- derived --
     @property
+    def depends(self) -> list[str]:
+        """The nodes whose results this node's evolution needs: its children, and the node it starts from."""
+        return [*self.children, *([self.start_from] if self.start_from else [])]
+
+    @property
     def n_outputs(self) -> int:
         return len(self.children) if self.kind == "evolved-arbitrator" else len(self.outputs)
 
@@ -177,6 +185,8 @@ class NodeConfig(_Strict):
         d = self.resolved(for_digest=True)
         d["evolution"] = {k: v for k, v in d["evolution"].items() if k not in ("generations", "runs")}
         d.pop("posteval")
+        if d["start_from"] is None:
+            d.pop("start_from")  # keeps the digests of results evolved before incremental evolution existed
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -266,6 +276,9 @@ def load_node(path: str | Path) -> NodeConfig:
         node = NodeConfig.model_validate(data)
     except ValidationError as exc:
         raise ConfigError(format_errors(p, exc, lines)) from None
+    if node.start_from is not None:
+        line = lines.get(("start_from",), "?")
+        raise ConfigError(f"{p}:{line}: start_from: names a node of a tree; a node file has none")
     try:
         node.make_task()
     except ValidationError as exc:

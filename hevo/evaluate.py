@@ -34,6 +34,7 @@ class Subject:
     config: NodeConfig
     task: Task
     program: Program
+    start: np.ndarray | None = None  # incremental evolution: the genome every run's population starts from
 
     @classmethod
     def primitive(cls, config: NodeConfig) -> Subject:

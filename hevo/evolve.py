@@ -26,7 +26,7 @@ import numpy as np
 from hevo import __version__
 from hevo.config import ConfigError, NodeConfig
 from hevo.evaluate import GA, INIT, Subject, evaluate, generation_samples, keyed
-from hevo.ga import initial_population, next_generation
+from hevo.ga import initial_population, next_generation, seeded_population
 
 HISTORY_FIELDS = ("best", "mean", "worst", "steps", "seconds")
 
@@ -143,9 +143,11 @@ def evolve_run(subject: Subject, run: int, out: Path, progress: Progress | None 
     if ckpt.exists():
         state = RunState.load(ckpt)
     else:
-        pop = initial_population(
-            np.random.default_rng(keyed(ev.seed, INIT, run)), ev.population, subject.genome_length, ev.init_sd
-        )
+        rng = np.random.default_rng(keyed(ev.seed, INIT, run))
+        if subject.start is None:
+            pop = initial_population(rng, ev.population, subject.genome_length, ev.init_sd)
+        else:
+            pop = seeded_population(rng, subject.start, ev.population, ev.mutation_rate, ev.mutation_sd)
         state = RunState(0, pop, pop[0].copy(), float("-inf"), {k: np.zeros(0) for k in HISTORY_FIELDS})
     while state.generation < ev.generations:
         g = state.generation

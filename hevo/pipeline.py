@@ -92,7 +92,7 @@ class Resolver:
     def shape_digest(self, name: str) -> str | None:
         spec = self.tree.nodes[name]
         assert isinstance(spec, NodeConfig)
-        kids = [self.result_hash(c) for c in spec.children]
+        kids = [self.result_hash(c) for c in spec.depends]
         if any(k is None for k in kids):
             return None
         return content_hash([spec.digest(), kids])
@@ -150,7 +150,14 @@ class Resolver:
     def subject(self, name: str) -> Subject:
         spec = self.tree.nodes[name]
         assert isinstance(spec, NodeConfig)
-        return Subject(spec, spec.make_task(), compile_program(self.node(name, evolving=True)))
+        start = None
+        if spec.start_from is not None:
+            r = read_result(self.tree, spec.start_from)
+            if r is None or self.result_hash(spec.start_from) is None:
+                raise ConfigError(f"{self.tree.path}: node {name!r} starts from {spec.start_from!r}, which has no "
+                                  f"current result; evolve it first")  # fmt: skip
+            start = np.array(r["genome"], dtype=np.float64)
+        return Subject(spec, spec.make_task(), compile_program(self.node(name, evolving=True)), start)
 
     # ---- status
     def status(self, name: str) -> NodeStatus:
@@ -170,7 +177,7 @@ class Resolver:
         best = r["best_solve_rate"] if r else None
         mean = r["mean_solve_rate"] if r else None
         if key is None:
-            waiting = [c for c in spec.children if self.result_hash(c) is None]
+            waiting = [c for c in spec.depends if self.result_hash(c) is None]
             state = STALE if r else MISSING
             return NodeStatus(name, spec.kind, state, f"waits for {', '.join(waiting)}", best, mean)
         out = self.work_dir(name)
@@ -220,8 +227,10 @@ def prepare_node(res: Resolver, name: str, fresh: bool = False) -> Path:
     out = res.work_dir(name)
     if fresh and out.exists():
         shutil.rmtree(out)
-    kids = {c: res.result_hash(c) for c in spec.children}
-    prepare_output(spec, out, digest=res.shape_digest(name), extra={"tree": str(res.tree.path), "children": kids})
+    extra = {"tree": str(res.tree.path), "children": {c: res.result_hash(c) for c in spec.children}}
+    if spec.start_from is not None:
+        extra["start_from"] = {spec.start_from: res.result_hash(spec.start_from)}
+    prepare_output(spec, out, digest=res.shape_digest(name), extra=extra)
     return out
 
 
@@ -310,9 +319,10 @@ def evolve_tree(
         if isinstance(spec, ReferenceConfig):
             res.node(name)  # raises a clear error when the referenced result is missing
             continue
-        waiting = [c for c in spec.children if res.result_hash(c) is None]
+        waiting = [c for c in spec.depends if res.result_hash(c) is None]
         if waiting:
-            raise ConfigError(f"{name}: its children {', '.join(waiting)} have no current result; evolve them first")
+            needs = ", ".join(waiting)
+            raise ConfigError(f"{name}: {needs} (which it needs) have no current result; evolve them first")
         if name not in forced and res.result_hash(name) is not None:
             if announce:
                 announce(name, "done (cached)")

@@ -65,16 +65,17 @@ class Tree:
     work_dir: Path
     references: dict[str, tuple[Tree, str]] = field(default_factory=dict)  # node -> (other tree, its node)
 
-    def children(self, name: str) -> list[str]:
+    def depends(self, name: str) -> list[str]:
+        """The nodes evolved before `name`: its children and the node it starts from (`start_from`)."""
         spec = self.nodes[name]
-        return list(spec.children) if isinstance(spec, NodeConfig) else []
+        return spec.depends if isinstance(spec, NodeConfig) else []
 
     def order(self) -> list[str]:
-        """Every node reachable from the root, children before parents (each once)."""
+        """Every node the root depends on, each after the nodes it depends on (each once)."""
         out: list[str] = []
 
         def visit(n: str) -> None:
-            for c in self.children(n):
+            for c in self.depends(n):
                 visit(c)
             if n not in out:
                 out.append(n)
@@ -87,13 +88,28 @@ class Tree:
 
     def descendants(self, name: str) -> set[str]:
         out: set[str] = set()
-        stack = list(self.children(name))
+        stack = list(self.depends(name))
         while stack:
             c = stack.pop()
             if c not in out:
                 out.add(c)
-                stack.extend(self.children(c))
+                stack.extend(self.depends(c))
         return out
+
+
+def _check_start(spec: NodeConfig, nodes: dict[str, NodeSpec], where: str) -> list[str]:
+    """`start_from` must name an evolved node whose genome fits this node's network."""
+    key = f"{where}: nodes.{spec.name}.start_from"
+    seed = nodes.get(spec.start_from or "")
+    if not isinstance(seed, NodeConfig):
+        evolved = [n for n, s in nodes.items() if isinstance(s, NodeConfig) and n != spec.name]
+        return [f"{key}: expected an evolved node of this tree ({', '.join(evolved)}), got {spec.start_from!r}"]
+    mine = (spec.kind, len(spec.inputs), spec.hidden, spec.n_outputs)
+    theirs = (seed.kind, len(seed.inputs), seed.hidden, seed.n_outputs)
+    if mine != theirs:
+        shape = "{} with {} inputs, {} hidden neurons and {} outputs"
+        return [f"{key}: {seed.name!r} is an {shape.format(*theirs)}; its genome cannot start an {shape.format(*mine)}"]
+    return []
 
 
 def _deep_merge(base: dict, over: dict) -> dict:
@@ -182,6 +198,8 @@ def load_tree(path: str | Path, _seen: tuple[Path, ...] = ()) -> Tree:
             for c in spec.children:
                 if c not in nodes:
                     errors.append(f"{where('nodes', name, 'children')}: nodes.{name}.children: unknown node {c!r}")
+            if spec.start_from is not None:
+                errors.extend(_check_start(spec, nodes, where("nodes", name, "start_from")))
     if errors:
         raise ConfigError("\n".join(errors))
     # cycles: a depth-first walk that meets a node on its own path
@@ -189,10 +207,12 @@ def load_tree(path: str | Path, _seen: tuple[Path, ...] = ()) -> Tree:
 
     def walk(n: str, trail: list[str]) -> None:
         state[n] = 1
-        for c in nodes[n].children if isinstance(nodes[n], NodeConfig) else []:
+        spec = nodes[n]
+        for c in spec.depends if isinstance(spec, NodeConfig) else []:
             if state.get(c) == 1:
                 cyc = " -> ".join([*trail[trail.index(c) :], c]) if c in trail else f"{n} -> {c}"
-                raise ConfigError(f"{where('nodes', n, 'children')}: nodes.{n}.children: cycle {cyc}")
+                key = "children" if c in spec.children else "start_from"
+                raise ConfigError(f"{where('nodes', n, key)}: nodes.{n}.{key}: cycle {cyc}")
             if state.get(c) is None:
                 walk(c, [*trail, c])
         state[n] = 2

@@ -90,7 +90,7 @@ def test_order_cache_from_only_and_status(tmp_path):
 
 def test_only_needs_the_children_and_bad_node_names(tmp_path):
     p = write(tmp_path)
-    with pytest.raises(ConfigError, match="children left have no current result"):
+    with pytest.raises(ConfigError, match=r"left \(which it needs\) have no current result"):
         evolve_tree(load_tree(p), only="back")
     with pytest.raises(ConfigError, match="--from nope: .* has no such node"):
         evolve_tree(load_tree(p), start="nope")
@@ -133,6 +133,13 @@ def test_cli_status_and_evolve(tmp_path, monkeypatch):
          r":\d+: nodes.left.task_options.mazes: 'leftturn2:7': maze 'leftturn2' has 2 path"),
         (("task: turn-left", "task: turn-left\n    task_options: {turn_approach: [0.1]}"),
          r":\d+: nodes.left.task_options.turn_approach: List should have at least 2 items"),
+        (("task: turn-left", "task: turn-left\n    start_from: fw"),
+         r":\d+: nodes.left.start_from: expected an evolved node of this tree \(top, back\), got 'fw'"),
+        (("task: turn-left", "task: turn-left\n    start_from: back"),
+         r"nodes.left.start_from: 'back' is an evolved-arbitrator with 4 inputs, 2 hidden neurons and 2 outputs; "
+         r"its genome cannot start an evolved-primitive with 4 inputs, 2 hidden neurons and 2 outputs"),
+        (("task: turn-left", "task: turn-left\n    start_from: left"),
+         r":\d+: nodes.left.start_from: cycle left -> left"),
     ],
 )  # fmt: skip
 def test_bad_trees_name_file_line_and_key(tmp_path, edit, pattern):
@@ -145,6 +152,44 @@ def test_bad_trees_name_file_line_and_key(tmp_path, edit, pattern):
     assert re.search(pattern, str(err.value)), str(err.value)
     r = CliRunner().invoke(main, ["status", str(p)])
     assert r.exit_code == 2 and "Traceback" not in r.output
+
+
+def test_start_from_seeds_every_run_with_the_nodes_genome_and_follows_its_result(tmp_path, monkeypatch):
+    """Incremental evolution: the node starting from another is evolved after it, its generation 0 is that
+    node's selected genome and mutants of it, and re-evolving that node makes it stale."""
+    import hevo.evolve
+
+    tree = TREE.replace("children: [left, fw, back]", "children: [left2, fw, back]") + (
+        f"  left2:\n    kind: evolved-primitive\n    task: turn-right\n    start_from: left\n    inputs: {IR}\n"
+    )
+    p = write(tmp_path, tree)
+    assert load_tree(p).order() == ["left", "left2", "fw", "tr", "back", "top"]
+    evolve_tree(load_tree(p), only="left")
+    assert states(p)["left2"] == "missing"
+    seed = np.array(json.loads((tmp_path / "trained" / "left.json").read_text())["genome"])
+    seen = []
+    evaluate = hevo.evolve.evaluate
+    monkeypatch.setattr(hevo.evolve, "evaluate", lambda s, pop, b: seen.append((s, pop.copy())) or evaluate(s, pop, b))
+    assert evolve_tree(load_tree(p), only="left2") == ["left2"]
+    pop = seen[0][1]
+    assert seen[0][0].config.name == "left2" and pop.shape == (6, len(seed))
+    assert np.array_equal(pop[0], seed)
+    changed = pop[1:] != seed
+    assert changed.any(axis=1).sum() >= 3 and changed.mean() < 0.5  # mutants, gene-wise with p = 0.1
+    assert evolve_tree(load_tree(p), start="left") == ["left", "left2", "back", "top"]
+    assert load_tree(p).ancestors("left") == {"left2", "back", "top"}
+    p.write_text(tree.replace("task: turn-left", "task: turn-left\n    evolution: {seed: 1}"))
+    evolve_tree(load_tree(p), only="left")  # another genome to start from: left2 is stale
+    assert states(p)["left2"] == "stale"
+
+
+def test_a_node_file_has_no_start_from(tmp_path):
+    from hevo.config import load_node
+
+    p = tmp_path / "node.yaml"
+    p.write_text(f"name: n\ntask: turn-left\ninputs: {IR}\nstart_from: other\n")
+    with pytest.raises(ConfigError, match=r"node.yaml:4: start_from: names a node of a tree"):
+        load_node(p)
 
 
 def test_derived_fitness_validation(tmp_path):
