@@ -51,8 +51,9 @@ def test_the_tool_finds_as_many_failures_as_the_shipped_rescue_tree_post_evaluat
     assert fails == round(n * (1 - rate))
     counted = [int(v) for v in re.findall(r"^\s+(\d+)\s+(?:room|maze|return)\s", out, re.M)]
     assert sum(counted) == fails
-    phases = re.findall(r"^\s+(room|maze|return)\s+(exit-room|solve-maze|return-to-room)\s", out, re.M)
-    assert phases == [("room", "exit-room"), ("maze", "solve-maze"), ("return", "return-to-room")]
+    valid = load_tree(tree).nodes["rescue"].valid  # each phase's handoff names the phase's valid child
+    phases = re.findall(r"^\s+(room|maze|return)\s+([a-z-]+)\s+[+-]?\d", out, re.M)
+    assert phases == [(phase, kids[0]) for phase, kids in valid.items()]
 
 
 def test_handed_reproduces_the_own_post_evaluation_and_adds_a_row_per_option_set():

@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from hevo.tree import load_tree
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -34,8 +36,10 @@ def test_reproduce_smoke_scale_writes_report_and_images(tmp_path):
             real = next(r for r in summary[name]["rows"] if ("best" in r) == ("best" in row))
             assert set(row) == set(real)
     shares = summary["rescue"]["child_shares"]
-    assert set(shares) == {"rescue", "solve-maze", "return-to-room"}
-    assert set(shares["rescue"]) == {"exit-room", "solve-maze", "return-to-room"}
+    rescue = load_tree(ROOT / "examples/rescue/tree.yaml")
+    arbitrators = {n for n in rescue.order() if getattr(rescue.nodes[n], "kind", "") == "evolved-arbitrator"}
+    assert set(shares) == arbitrators
+    assert set(shares["rescue"]) == set(rescue.nodes["rescue"].children)
     assert abs(sum(shares["rescue"].values()) - 1.0) < 1e-9
     assert set(summary["cleaning"]["fitness_by_config"]) == {"1:0", "3:1", "1:1", "1:3", "0:1"}
     assert (tmp_path / "work" / "reproduce-smoke" / "rescue" / "trained" / "rescue.json").exists()

@@ -83,7 +83,7 @@ def main() -> None:
     print("\nHandoff: cycles from a phase's first cycle to when a valid child first held control (negative: chosen")
     print("before the robot entered the phase), median (quartiles) over the samples that entered the phase; then")
     print("how many samples never chose a valid child in it, and how many chose an invalid one after the handoff")
-    print(f"  {'phase':<8} {'valid':<16} {'solved':>22} {'failed':>22}  never  invalid after (solved / failed)")
+    print(f"  {'phase':<8} {'valid':<18} {'solved':>22} {'failed':>22}  never  invalid after (solved / failed)")
     for p, ph in enumerate(phases):
         kids = {spec.children.index(k) for k in spec.valid.get(ph, [])}
         lags, after = {}, Counter()
@@ -97,7 +97,7 @@ def main() -> None:
         never = sum(v is None for v in lags.values())
         names = ", ".join(spec.valid.get(ph, []))
         print(
-            f"  {ph:<8} {names:<16} {quartiles(ok):>22} {quartiles(bad):>22}  {never:5d}  "
+            f"  {ph:<8} {names:<18} {quartiles(ok):>22} {quartiles(bad):>22}  {never:5d}  "
             f"{after[True]} / {after[False]}"
         )
 
