@@ -5,11 +5,13 @@
 #
 # Scale: the three maze primitives (Follow Wall, Turn Left, Turn Right), Solve Maze and Return to Room at the
 # paper's scale (10 runs x 100 genomes x 50 samples, 100 generations, 100 post-evaluation samples per
-# configuration), but Solve Maze runs 300 generations and Return to Room 200 (best / mean run solved at 100,
-# 200, 300 generations: Solve Maze 88.3 / 75.9 %, 94.5 / 83.1 %, 95.8 / 84.7 %; Return to Room 91.5 / 80.3 %,
-# 94.5 / 82.3 %); the main arbitrator (10 runs x 100 genomes, 100 generations) and Exit Room at the reduced
-# `defaults` below.  docs/reproduction.md states each node's scale beside the paper's.  Delete `defaults` and
-# the per-node runs/population/samples for the paper's scale everywhere.
+# configuration), but Solve Maze runs 300 generations and Return to Room 200 (best / mean run solved at 100, 200,
+# 300 generations: Solve Maze 88.3 / 75.9 %, 94.5 / 83.1 %, 95.8 / 84.7 %; Return to Room 91.5 / 80.3 %, 94.5 /
+# 82.3 %); Solve Maze (rescue), which the main arbitrator chooses, is Solve Maze evolved 100 generations further
+# where it is handed the robot (below); the main arbitrator (10 runs x 100 genomes, 150 generations, 20 samples; the
+# paper's post-evaluation) and Exit Room at the reduced `defaults` below.  docs/reproduction.md states each node's
+# scale beside the paper's.  Delete `defaults` and the per-node runs/population/samples for the paper's scale
+# everywhere.
 #
 # The turns: Return to Room's arbitrator can choose a turn only once it senses the junction's opening, so the
 # turn it chooses starts (is reset) at the junction itself, and every junction on the way back has a side
@@ -40,16 +42,16 @@
 # 55.4 % mean), and the arbitrator still gives Follow Wall 0.3 % of its cycles, steering by switching between
 # the two turns.
 #
-# The main arbitrator, 10 runs x 100 genomes over these children: 91.0 % best on its 200 post-evaluation
-# samples, runs at 87.5, 86.0, 78.5, 21.0, 84.5, 84.5, 89.0, 91.0, 90.0 and 0 % (71.2 % mean).  With 60 genomes
-# over Return to Room at 100 generations (91.5 %) and Solve Maze at 200 (94.5 %) it reached 86.5 % best, 33.7 %
-# mean, six runs near 0 % in local optima of the derived fitness.  Return to Room (94.5 %) x Solve Maze (95.8 %) is
-# 90.5 %: for the paper's 94 % both children must solve more.  Solve Maze at 450 generations (97.5 % best) and
-# Return to Room at 250 (94.5 %) did not get there: the main arbitrator over them, evolved the same way, reached
-# 85.5 % best and 26.9 % mean, seven runs under 10 % in local optima of the derived fitness, so they are not
+# The main arbitrator over Solve Maze itself, 10 runs x 100 genomes x 100 generations: 91.0 % best on its 200
+# post-evaluation samples, runs at 87.5, 86.0, 78.5, 21.0, 84.5, 84.5, 89.0, 91.0, 90.0 and 0 % (71.2 % mean).  With
+# 60 genomes over Return to Room at 100 generations (91.5 %) and Solve Maze at 200 (94.5 %) it reached 86.5 % best,
+# 33.7 % mean, six runs near 0 % in local optima of the derived fitness.  Return to Room (94.5 %) x Solve Maze
+# (95.8 %) is 90.5 %: for the paper's 94 % both children must solve more.  Solve Maze at 450 generations (97.5 %
+# best) and Return to Room at 250 (94.5 %) did not get there: the main arbitrator over them, evolved the same way,
+# reached 85.5 % best and 26.9 % mean, seven runs under 10 % in local optima of the derived fitness, so they are not
 # shipped.
 #
-# Where the whole task fails (python tools/failures.py): 15 of the 18 failed post-evaluation samples fail in the
+# Where that 91.0 % tree failed (python tools/failures.py): 15 of its 18 failed post-evaluation samples fail in the
 # maze, 4 of them after the main arbitrator chose another child in the maze (which resets Solve Maze).  It hands
 # the robot to Solve Maze 3-7 cm past the door line; Solve Maze's own task starts it 10-20 cm past.  There Solve
 # Maze solves 93.4 % against 96.2 % on its own task, 94.9 % when started 10-15 cm past it (python
@@ -60,9 +62,28 @@
 # generations, 63.9 min) solved 87.5, 0, 65.5, 0.5 and 85.0 %: two of five runs still in local optima of the
 # derived fitness, and none better than the 20-sample runs, so it is not shipped either.
 #
+# Solve Maze (rescue), `start_from: solve-maze` (incremental evolution, docs/tree.md): every run starts from
+# Solve Maze's selected genome and mutants of it, evolved on `rescue-maze`, the maze phase from where the main
+# arbitrator hands it over, as the whole task runs it (no end on collision).  10 runs x 100 x 50 x 100
+# generations, 27 min: its runs solved 93.0-96.8 % of their 400 post-evaluation samples (95.5 % mean), the
+# selected one 95.9 % of 1000 rescue-maze samples (python tools/handed.py --node solve-maze-rescue --samples
+# 250), against Solve Maze's 93.4 %.  The main arbitrator over it (10 runs x 100 genomes x 20 samples):
+#
+#   generations   post-evaluation     best     mean     runs > 89 %   runs >= 80 %   runs (solved)
+#   100           50 per config.      94.0 %   78.0 %   2             8              87, 0, 94, 87, 82, 93.5, 78, 88,
+#                                                                                    87.5, 83.5
+#   150           50 per config.      96.0 %   78.0 %   3             8              88.5, 0, 89, 96, 90, 89.5, 72,
+#                                                                                    88.5, 80, 87
+#   150 (shipped) 100, the paper's    94.2 %   77.4 %   2             8              88.5, 0, 89, 94.2, 87.2, 89.5,
+#                                                                                    71.8, 88.2, 80.2, 85
+#
+# The post-evaluation is the paper's 100 samples per light configuration (400); on 50 (the reduced default) the
+# selected run read 96.0 %.  One run (run 1, best fitness 1.5) stayed in a local optimum of the derived fitness;
+# four more solved 87-89 %, just under the paper's 89 %.
+#
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
-#   results took 219 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
+#   results took 266 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
 tree: rescue
 root: rescue
 results: trained
@@ -75,10 +96,11 @@ nodes:
     task: rescue
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right, near_robot]
     hidden: 10
-    children: [exit-room, solve-maze, return-to-room]
+    children: [exit-room, solve-maze-rescue, return-to-room]
     fitness: derived
-    valid: {room: [exit-room], maze: [solve-maze], return: [return-to-room]}
-    evolution: {runs: 10, population: 100, generations: 100}
+    valid: {room: [exit-room], maze: [solve-maze-rescue], return: [return-to-room]}
+    evolution: {runs: 10, population: 100, generations: 150}
+    posteval: {samples: 100}
   exit-room:
     kind: evolved-primitive
     task: exit-room
@@ -90,6 +112,14 @@ nodes:
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
     children: [follow-wall, turn-left, turn-right]
     evolution: {runs: 10, population: 100, samples: 50, generations: 300}
+    posteval: {samples: 100}
+  solve-maze-rescue:
+    kind: evolved-arbitrator
+    task: rescue-maze
+    start_from: solve-maze
+    inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
+    children: [follow-wall, turn-left, turn-right]
+    evolution: {runs: 10, population: 100, samples: 50, generations: 100}
     posteval: {samples: 100}
   return-to-room:
     kind: evolved-arbitrator
