@@ -76,10 +76,14 @@
 #                                                                                    88.5, 80, 87
 #   150 (shipped) 100, the paper's    94.2 %   77.4 %   2             8              88.5, 0, 89, 94.2, 87.2, 89.5,
 #                                                                                    71.8, 88.2, 80.2, 85
+#   200           100, the paper's    92.5 %   78.6 %   5             7              92, 7.8, 92.5, 91.5, 77.2, 87.8,
+#                                                                                    71, 89.2, 88, 89.2
 #
 # The post-evaluation is the paper's 100 samples per light configuration (400); on 50 (the reduced default) the
 # selected run read 96.0 %.  One run (run 1, best fitness 1.5) stayed in a local optimum of the derived fitness;
-# four more solved 87-89 %, just under the paper's 89 %.
+# four more solved 87-89 %, just under the paper's 89 %.  On 250 samples per configuration (1000) the best runs
+# at 150 generations solved 92.8, 89.7, 89.5 and 89.1 %, at 200 generations 91.9, 91.8, 91.4 and 89.3 %: the two
+# differ by less than the 400 samples' noise, and the shipped 150 generations' 94.2 % is its best run's reading.
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
