@@ -152,11 +152,10 @@ class Resolver:
         assert isinstance(spec, NodeConfig)
         start = None
         if spec.start_from is not None:
-            r = read_result(self.tree, spec.start_from)
-            if r is None or self.result_hash(spec.start_from) is None:
+            if self.result_hash(spec.start_from) is None:  # no result, or one for another configuration
                 raise ConfigError(f"{self.tree.path}: node {name!r} starts from {spec.start_from!r}, which has no "
                                   f"current result; evolve it first")  # fmt: skip
-            start = np.array(r["genome"], dtype=np.float64)
+            start = np.array(read_result(self.tree, spec.start_from)["genome"], dtype=np.float64)
         return Subject(spec, spec.make_task(), compile_program(self.node(name, evolving=True)), start)
 
     # ---- status
