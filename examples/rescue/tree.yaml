@@ -85,6 +85,17 @@
 # at 150 generations solved 92.8, 89.7, 89.5 and 89.1 %, at 200 generations 91.9, 91.8, 91.4 and 89.3 %: the two
 # differ by less than the 400 samples' noise, and the shipped 150 generations' 94.2 % is its best run's reading.
 #
+# Return to Room carried on the same way (not shipped): `start_from: return-to-room`, task return-to-room with
+# `task_options: {start_heading: in}` (facing the arm's dead end, as the robot meets its teammate), 10 runs x 100
+# x 50 x 100 generations, 37.8 min.  Its runs solved 91.5-97.8 % of their 400 post-evaluation samples (94.6 %
+# mean), the selected one 97.3 % of 1000 such samples against Return to Room's 93.2 % (python tools/handed.py
+# --node return-to-room --task return-to-room --options '{"start_heading": "in"}' --samples 250).  The main
+# arbitrator over it, evolved as the shipped one (150 generations, 78.0 min), solved 91.8, 89, 87, 0.2, 89.2, 91.2,
+# 80.8, 88.5, 89 and 81.2 % (91.8 % best, 78.8 % mean, 3 runs > 89 %, 9 >= 80 %); runs 3, 6, 7 and 9 ended at a
+# best fitness of 1.5-2.3, in local optima of the derived fitness.  Its best run failed 33 of the 400 samples
+# (python tools/failures.py): 23 in the maze, all wrong way, and 10 on the way back (8 wrong way, 2 out of time),
+# against 11 over Return to Room: its start in the arm is not where the whole task loses the way back.
+#
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
 #   results took 266 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
