@@ -92,7 +92,8 @@
 # --node return-to-room --task return-to-room --options '{"start_heading": "in"}' --samples 250).  The main
 # arbitrator over it, evolved as the shipped one (150 generations, 78.0 min), solved 91.8, 89, 87, 0.2, 89.2, 91.2,
 # 80.8, 88.5, 89 and 81.2 % (91.8 % best, 78.8 % mean, 3 runs > 89 %, 9 >= 80 %); runs 3, 6, 7 and 9 ended at a
-# best fitness of 1.5-2.3, in local optima of the derived fitness.  Its best run failed 33 of the 400 samples
+# best fitness of 1.5-2.3, in local optima of the derived fitness.  On 1000 samples its runs solved 91.3 % best
+# and 4 runs > 89 %, as the shipped tree's (92.8 %, 4).  Its best run failed 33 of the 400 samples
 # (python tools/failures.py): 23 in the maze, all wrong way, and 10 on the way back (8 wrong way, 2 out of time),
 # against 11 over Return to Room: its start in the arm is not where the whole task loses the way back.
 #
