@@ -70,3 +70,46 @@ def test_handed_reproduces_the_own_post_evaluation_and_adds_a_row_per_option_set
     # on its own task, the node's own post-evaluation samples: its recorded solve rate
     own = 100 * read_result(load_tree(tree), "solve-maze")["best_solve_rate"]
     assert abs(float(rows[0][0]) - own) <= 0.05 + 1e-9
+
+
+def _failures(tree: Path, *args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "failures.py"), str(tree), *args],
+        capture_output=True, text=True, timeout=300, cwd=cwd,
+    )  # fmt: skip
+
+
+def test_a_runs_checkpointed_genome_reads_as_the_selected_result_it_became_and_a_missing_one_is_an_error(tmp_path):
+    """--run N steps run N's checkpoint: given the selected genome it reports what the selected result does."""
+    import shutil
+
+    from hevo.evolve import RunState, run_dir
+    from hevo.pipeline import Resolver
+
+    shutil.copytree(ROOT / "examples/rescue", tmp_path / "rescue")
+    tree_path = tmp_path / "rescue/tree.yaml"
+    selected = read_result(load_tree(tree_path), "rescue")
+    genome = np.array(selected["genome"])
+    work = tmp_path / Resolver(load_tree(tree_path)).work_dir("rescue")  # runs/ is relative to where it runs
+    d = run_dir(work, 3)
+    d.mkdir(parents=True)
+    empty = {k: np.zeros(0) for k in ("best", "mean", "worst", "steps", "seconds")}
+    RunState(150, genome[None].repeat(2, axis=0), genome, 3.5, empty).save(d / "checkpoint.npz")
+
+    ran = _failures(tree_path, "--run", "3", cwd=tmp_path)
+    assert ran.returncode == 0, ran.stderr
+    assert "(run 3, generation 150)" in ran.stdout
+    as_selected = _failures(tree_path, cwd=tmp_path).stdout
+    assert ran.stdout.split("\n", 1)[1] == as_selected.split("\n", 1)[1]  # the first line names what was stepped
+    # the choices table: every phase's shares add up, and the valid child holds most of its phase
+    rows = re.findall(r"^\s+(room|maze|return)((?:\s+[\d.]+%)+)\s+([+-][\d.]+)$", ran.stdout, re.M)
+    assert [r[0] for r in rows] == ["room", "maze", "return"]
+    spec = load_tree(tree_path).nodes["rescue"]
+    for phase, shares, term in rows:
+        v = [float(x) for x in re.findall(r"([\d.]+)%", shares)]
+        assert abs(sum(v) - 100) < 0.3 and len(v) == len(spec.children)
+        assert v[spec.children.index(spec.valid[phase][0])] > 50 and -1 <= float(term) <= 1
+
+    missing = _failures(tree_path, "--run", "5", cwd=tmp_path)
+    assert missing.returncode != 0 and "Traceback" not in missing.stderr
+    assert "run 5 of 'rescue' has no checkpoint" in missing.stderr

@@ -7,21 +7,28 @@ a root evolved with the derived fitness, each phase entered then gets its handof
 phase's first cycle, at which a child valid in that phase first held control (negative: chosen before the
 robot entered the phase), solved and failed samples apart, and how many samples chose an invalid child after
 it (choosing the valid one again resets it).  A child handed the robot far from where its own task starts it,
-or reset on the way, is how a whole task fails more often than its children do.
+or reset on the way, is how a whole task fails more often than its children do.  Last, the share of each
+phase's cycles that each child held control, beside the phase's term of the derived fitness: a run stuck on a
+plateau of that fitness shows here which phase it gives to which child.
 
-    python tools/failures.py [TREE]
+    python tools/failures.py [TREE]             # the root's selected result (trained/)
+    python tools/failures.py TREE --run N       # run N's best genome as last checkpointed (runs/), any run
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 from collections import Counter
 from pathlib import Path
 
 import numpy as np
 
+from hevo.config import ConfigError
 from hevo.evaluate import Subject, evaluate, posteval_samples
+from hevo.evolve import load_run
 from hevo.pipeline import Resolver
+from hevo.sim.kernel import Outcomes
 from hevo.sim.world import COLLIDED, REACHED_GOAL, TIME_EXPIRED, WRONG_WAY
 from hevo.tree import load_tree
 
@@ -52,17 +59,40 @@ def quartiles(x: list[int]) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("tree", nargs="?", default=Path("examples/rescue/tree.yaml"), type=Path)
+    ap.add_argument("--run", type=int, help="analyse this run's checkpointed best genome, not the selected result")
     args = ap.parse_args()
-    tree = load_tree(args.tree)
+    try:
+        report(args.tree, args.run)
+    except ConfigError as exc:
+        sys.exit(f"error: {exc}")
+
+
+def subject_and_genome(tree_path: Path, run: int | None) -> tuple[Subject, np.ndarray, str]:
+    """The root as a subject and the genome to step: the selected result's (already in the program), or run
+    `run`'s best of its last checkpointed generation."""
+    tree = load_tree(tree_path)
     res = Resolver(tree)
     spec = tree.nodes[tree.root]
-    task = spec.make_task()
-    subject = Subject(spec, task, res.program())
+    if run is None:
+        return Subject(spec, spec.make_task(), res.program()), np.zeros((1, 0)), "selected result"
+    work = res.work_dir(tree.root)
+    state = load_run(work, run)
+    if state is None:
+        raise ConfigError(f"{tree_path}: run {run} of {tree.root!r} has no checkpoint in {work}; evolve it first")
+    return res.subject(tree.root), state.best_genome[None], f"run {run}, generation {state.generation}"
+
+
+def report(tree_path: Path, run: int | None) -> None:
+    subject, genome, what = subject_and_genome(tree_path, run)
+    spec, task = subject.config, subject.task
     batch = posteval_samples(subject, spec.posteval.samples)
-    ev = evaluate(subject, np.zeros((1, 0)), batch, record=batch.size)
+    ev = evaluate(subject, genome, batch, record=batch.size)
     out, solved = ev.outcomes, ev.solved[0]
     phases = task.phases or ("task",)
-    print(f"{args.tree}: {tree.root}, {batch.size} post-evaluation samples, {solved.mean():.1%} solved")
+    print(
+        f"{tree_path}: {spec.name} ({what}), {batch.size} post-evaluation samples, {solved.mean():.1%} solved, "
+        f"fitness {ev.fitness.mean():.3f}"
+    )
 
     poses = ev.recording.poses
     last = np.maximum(out.steps - 1, 0)
@@ -100,6 +130,30 @@ def main() -> None:
             f"  {ph:<8} {names:<18} {quartiles(ok):>22} {quartiles(bad):>22}  {never:5d}  "
             f"{after[True]} / {after[False]}"
         )
+    choices(chosen, starts, out, spec.children, phases)
+
+
+def choices(
+    chosen: np.ndarray, starts: np.ndarray, out: Outcomes, children: list[str], phases: tuple[str, ...]
+) -> None:
+    """Per phase, the share of its cycles each child held control, and its mean derived-fitness term."""
+    print("\nChoices: the share of each phase's cycles that each child held control (all samples), and the phase's")
+    print("term (t_s - w_s) / T_s of the derived fitness, mean over the samples that entered it")
+    width = max(len(c) for c in children) + 2
+    print(f"  {'phase':<8} " + "".join(f"{c:>{width}}" for c in children) + f"{'term':>8}")
+    for p, ph in enumerate(phases):
+        held = np.zeros(len(children))
+        for e in range(chosen.shape[0]):
+            c = chosen[e, int(starts[e, p]) : int(starts[e, p + 1])]
+            held += np.bincount(c[c >= 0], minlength=len(children))[: len(children)]
+        steps = out.phase_steps[:, p].astype(np.float64)
+        entered = steps > 0
+        if not entered.any():
+            print(f"  {ph:<8} " + "".join(f"{'-':>{width}}" for _ in children) + f"{'-':>8}")
+            continue
+        term = (out.phase_valid[entered, p] - out.phase_invalid[entered, p]) / steps[entered]
+        shares = held / max(held.sum(), 1)
+        print(f"  {ph:<8} " + "".join(f"{v:>{width - 1}.1%} " for v in shares) + f"{term.mean():>+8.2f}")
 
 
 if __name__ == "__main__":
