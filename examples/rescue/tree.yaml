@@ -8,7 +8,7 @@
 # configuration), but Solve Maze runs 300 generations and Return to Room 200 (best / mean run solved at 100, 200,
 # 300 generations: Solve Maze 88.3 / 75.9 %, 94.5 / 83.1 %, 95.8 / 84.7 %; Return to Room 91.5 / 80.3 %, 94.5 /
 # 82.3 %); Solve Maze (rescue), which the main arbitrator chooses, is Solve Maze evolved 100 generations further
-# where it is handed the robot (below); the main arbitrator (10 runs x 100 genomes, 150 generations, 20 samples; the
+# where it is handed the robot (below); the main arbitrator (10 runs x 100 genomes, 250 generations, 20 samples; the
 # paper's post-evaluation) and Exit Room at the reduced `defaults` below.  docs/reproduction.md states each node's
 # scale beside the paper's.  Delete `defaults` and the per-node runs/population/samples for the paper's scale
 # everywhere.
@@ -74,32 +74,47 @@
 #                                                                                    87.5, 83.5
 #   150           50 per config.      96.0 %   78.0 %   3             8              88.5, 0, 89, 96, 90, 89.5, 72,
 #                                                                                    88.5, 80, 87
-#   150 (shipped) 100, the paper's    94.2 %   77.4 %   2             8              88.5, 0, 89, 94.2, 87.2, 89.5,
+#   150           100, the paper's    94.2 %   77.4 %   2             8              88.5, 0, 89, 94.2, 87.2, 89.5,
 #                                                                                    71.8, 88.2, 80.2, 85
 #   200           100, the paper's    92.5 %   78.6 %   5             7              92, 7.8, 92.5, 91.5, 77.2, 87.8,
 #                                                                                    71, 89.2, 88, 89.2
+#   250 (shipped) 100, the paper's    93.0 %   89.5 %   6             10             93, 90.2, 88.8, 92, 86.5, 89.5,
+#                                                                                    84, 90.5, 87.5, 92.8
 #
-# The post-evaluation is the paper's 100 samples per light configuration (400); on 50 (the reduced default) the
-# selected run read 96.0 %.  One run (run 1, best fitness 1.5) stayed in a local optimum of the derived fitness;
-# four more solved 87-89 %, just under the paper's 89 %.  On 250 samples per configuration (1000) the best runs
-# at 150 generations solved 92.8, 89.7, 89.5 and 89.1 %, at 200 generations 91.9, 91.8, 91.4 and 89.3 %: the two
-# differ by less than the 400 samples' noise, and the shipped 150 generations' 94.2 % is its best run's reading.
+# The rows are the same ten runs carried on (the same seeds), post-evaluated on the paper's 100 samples per light
+# configuration (400); on 50 (the reduced default) the 150-generation run read 96.0 %.  On 250 samples per
+# configuration (1000) the best runs at 150 generations solved 92.8, 89.7, 89.5 and 89.1 %, at 200 generations
+# 91.9, 91.8, 91.4 and 89.3 %; at 250 (shipped, 125.4 min) the runs solved 92.8, 91.2, 89.6, 91.1, 86.0, 90.4, 82.9,
+# 89.7, 88.8 and 91.3 % (92.8 % best, 89.4 % mean, 7 runs > 89 %, 10 >= 80 %).  The 150 generations' 94.2 % was its
+# best run's reading on 400 samples: on 1000 that run solves 92.8 %, as the 250 generations' best does.
+#
+# Where runs stall (python tools/failures.py TREE --run N, on a run's checkpoint): the derived fitness has two
+# plateaus near 1.4, and leaving either takes two changes at once, each worth less alone.  On one, the arbitrator
+# gives the room to Exit Room (98 % of its cycles) and then switches between Exit Room (30 %) and Solve Maze (70 %)
+# in the start corridor, so every sample runs out of time in its first three cells (run 1 at generation 142: 0 %
+# solved, fitness 1.39): it must hold Solve Maze through the maze and choose Return to Room at the teammate.  On
+# the other, it gives the room to Solve Maze (99 %), which finds the exit too, and the maze and the way back to
+# their valid children: -1 + 1 + 1 and the time bonus (run 4 at generation 23: 75.2 % solved, fitness 1.18; at 250:
+# 86.5 %, fitness 1.37): it must choose Exit Room in the room and Solve Maze at the door.  Best fitness first passed
+# 2.5 at generations 55, 205, 27, 42, never, 7, 134, 25, 120 and 124; the runs that left by generation 55 solved
+# 88.8-93.0 % at 250, the later ones 84.0-92.8 %.  So some runs are still leaving a plateau late, and the rest sit
+# at 88-93 %, about the 89 % line, under the ceiling of about 93-95 % their children set.
 #
 # Return to Room carried on the same way (not shipped): `start_from: return-to-room`, task return-to-room with
 # `task_options: {start_heading: in}` (facing the arm's dead end, as the robot meets its teammate), 10 runs x 100
 # x 50 x 100 generations, 37.8 min.  Its runs solved 91.5-97.8 % of their 400 post-evaluation samples (94.6 %
 # mean), the selected one 97.3 % of 1000 such samples against Return to Room's 93.2 % (python tools/handed.py
 # --node return-to-room --task return-to-room --options '{"start_heading": "in"}' --samples 250).  The main
-# arbitrator over it, evolved as the shipped one (150 generations, 78.0 min), solved 91.8, 89, 87, 0.2, 89.2, 91.2,
+# arbitrator over it, evolved as the one then shipped (150 generations, 78.0 min), solved 91.8, 89, 87, 0.2, 89.2, 91.2,
 # 80.8, 88.5, 89 and 81.2 % (91.8 % best, 78.8 % mean, 3 runs > 89 %, 9 >= 80 %); runs 3, 6, 7 and 9 ended at a
 # best fitness of 1.5-2.3, in local optima of the derived fitness.  On 1000 samples its runs solved 91.3 % best
-# and 4 runs > 89 %, as the shipped tree's (92.8 %, 4).  Its best run failed 33 of the 400 samples
+# and 4 runs > 89 %, as the tree's at 150 generations (92.8 %, 4).  Its best run failed 33 of the 400 samples
 # (python tools/failures.py): 23 in the maze, all wrong way, and 10 on the way back (8 wrong way, 2 out of time),
 # against 11 over Return to Room: its start in the arm is not where the whole task loses the way back.
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
-#   results took 266 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
+#   results took 315 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
 tree: rescue
 root: rescue
 results: trained
@@ -115,7 +130,7 @@ nodes:
     children: [exit-room, solve-maze-rescue, return-to-room]
     fitness: derived
     valid: {room: [exit-room], maze: [solve-maze-rescue], return: [return-to-room]}
-    evolution: {runs: 10, population: 100, generations: 150}
+    evolution: {runs: 10, population: 100, generations: 250}
     posteval: {samples: 100}
   exit-room:
     kind: evolved-primitive
