@@ -17,6 +17,13 @@ sys.path.insert(0, str(ROOT / "tools"))
 from failures import handoff  # noqa: E402
 
 
+def _failures(tree: Path, *args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "failures.py"), str(tree), *args],
+        capture_output=True, text=True, timeout=300, cwd=cwd,
+    )  # fmt: skip
+
+
 def test_root_child_maps_every_leaf_row_to_the_root_child_whose_subtree_holds_it():
     def node(name, children=()):
         kind = KIND_ARBITRATOR if children else KIND_PRIMITIVE
@@ -40,10 +47,9 @@ def test_handoff_counts_back_to_the_choice_held_at_the_phase_start_or_on_to_the_
 
 def test_the_tool_finds_as_many_failures_as_the_shipped_rescue_tree_post_evaluates():
     tree = ROOT / "examples/rescue/tree.yaml"
-    out = subprocess.run(
-        [sys.executable, str(ROOT / "tools" / "failures.py"), str(tree)],
-        check=True, capture_output=True, text=True, timeout=300,
-    ).stdout  # fmt: skip
+    ran = _failures(tree)
+    assert ran.returncode == 0, ran.stderr
+    out = ran.stdout
     m = re.search(r"(\d+) post-evaluation samples, ([\d.]+)% solved", out)
     n, rate = int(m.group(1)), float(m.group(2)) / 100
     assert abs(rate - read_result(load_tree(tree), "rescue")["best_solve_rate"]) < 1e-9 + 0.0005
@@ -72,18 +78,11 @@ def test_handed_reproduces_the_own_post_evaluation_and_adds_a_row_per_option_set
     assert abs(float(rows[0][0]) - own) <= 0.05 + 1e-9
 
 
-def _failures(tree: Path, *args: str, cwd: Path = ROOT) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, str(ROOT / "tools" / "failures.py"), str(tree), *args],
-        capture_output=True, text=True, timeout=300, cwd=cwd,
-    )  # fmt: skip
-
-
 def test_a_runs_checkpointed_genome_reads_as_the_selected_result_it_became_and_a_missing_one_is_an_error(tmp_path):
     """--run N steps run N's checkpoint: given the selected genome it reports what the selected result does."""
     import shutil
 
-    from hevo.evolve import RunState, run_dir
+    from hevo.evolve import HISTORY_FIELDS, RunState, run_dir
     from hevo.pipeline import Resolver
 
     shutil.copytree(ROOT / "examples/rescue", tmp_path / "rescue")
@@ -93,7 +92,7 @@ def test_a_runs_checkpointed_genome_reads_as_the_selected_result_it_became_and_a
     work = tmp_path / Resolver(load_tree(tree_path)).work_dir("rescue")  # runs/ is relative to where it runs
     d = run_dir(work, 3)
     d.mkdir(parents=True)
-    empty = {k: np.zeros(0) for k in ("best", "mean", "worst", "steps", "seconds")}
+    empty = {k: np.zeros(0) for k in HISTORY_FIELDS}
     RunState(150, genome[None].repeat(2, axis=0), genome, 3.5, empty).save(d / "checkpoint.npz")
 
     ran = _failures(tree_path, "--run", "3", cwd=tmp_path)
