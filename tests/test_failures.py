@@ -112,3 +112,43 @@ def test_a_runs_checkpointed_genome_reads_as_the_selected_result_it_became_and_a
     missing = _failures(tree_path, "--run", "5", cwd=tmp_path)
     assert missing.returncode != 0 and "Traceback" not in missing.stderr
     assert "run 5 of 'rescue' has no checkpoint" in missing.stderr
+
+
+def test_let_go_counts_each_failure_after_the_valid_child_was_let_go_once_per_stretch(capsys):
+    """A sample that fails in the phase it let go of counts there, with its stretches; one that failed in a later
+    phase, or was solved, only counts among the let-go samples."""
+    from types import SimpleNamespace
+
+    from failures import let_go_report  # noqa: E402
+
+    out = SimpleNamespace(phase=np.array([1, 1, 2, 1]))
+    solved = np.array([False, True, False, False])
+    poses = np.zeros((4, 50, 3))
+    poses[0, 5] = (0.6, -0.3, 0.0)  # sample 0 first let go at cycle 5, at cell (2, -1) of 0.3 m cells
+    let_go = {0: {}, 1: {0: np.array([5, 6, 7, 20, 21]), 1: np.array([3]), 2: np.array([9])}}
+    let_go_report(let_go, out, solved, ("room", "maze"), poses, np.full(4, 0.3))
+    text = capsys.readouterr().out
+    assert re.search(r"^\s+maze\s+1 of 3\s+1 of 1$", text, re.M)  # sample 3 failed in the maze without letting go
+    assert re.search(r"^\s+room\s+0 of 0\s+0 of 4$", text, re.M)
+    listed = re.findall(r"^\s+#(\d+)\s+maze\s+(\d+)\s+(\d+)\s+\(([+-][\d.]+), ([+-][\d.]+)\)$", text, re.M)
+    assert listed == [("0", "5", "2", "+2.0", "-1.0")]
+
+
+def test_the_shipped_rescue_trees_let_go_table_adds_up_to_its_failures():
+    tree = ROOT / "examples/rescue/tree.yaml"
+    out = _failures(tree).stdout
+    fails = {ph: sum(int(n) for n in re.findall(rf"^\s+(\d+)\s+{ph}\s", out, re.M)) for ph in ("maze", "return")}
+    table = dict(
+        (ph, (int(a), int(b), int(c), int(d)))
+        for ph, a, b, c, d in re.findall(r"^\s+(room|maze|return)\s+(\d+) of (\d+)\s+(\d+) of (\d+)$", out, re.M)
+    )
+    assert set(table) == {"room", "maze", "return"}
+    entered = {"room": 400}
+    for ph in ("maze", "return"):
+        failed_let_go, n_let_go, failed_others, n_others = table[ph]
+        assert failed_let_go + failed_others == fails[ph]  # every failure in the phase is on one side
+        listed = re.findall(rf"^\s+#\d+\s+{ph}\s+\d+\s+\d+\s+\(", out, re.M)
+        assert len(listed) == failed_let_go
+        entered[ph] = n_let_go + n_others
+    assert entered["room"] >= entered["maze"] >= entered["return"] > 0
+    assert sum(table["room"][1::2]) == 400

@@ -6,8 +6,10 @@ wrong-way ending stops on entering the first wrong cell, so the cell names the j
 a root evolved with the derived fitness, each phase entered then gets its handoff: the cycle, relative to the
 phase's first cycle, at which a child valid in that phase first held control (negative: chosen before the
 robot entered the phase), solved and failed samples apart, and how many samples chose an invalid child after
-it (choosing the valid one again resets it).  A child handed the robot far from where its own task starts it,
-or reset on the way, is how a whole task fails more often than its children do.  Last, the share of each
+it (choosing the valid one again resets it), then how many of those failed in that phase against the other
+samples, each such failure with how long and how often the valid child was let go, and where first.  A child
+handed the robot far from where its own task starts it, or reset on the way, is how a whole task fails more
+often than its children do.  Last, the share of each
 phase's cycles that each child held control, beside the phase's term of the derived fitness: a run stuck on a
 plateau of that fitness shows here which phase it gives to which child.
 
@@ -114,14 +116,21 @@ def report(tree_path: Path, run: int | None) -> None:
     print("before the robot entered the phase), median (quartiles) over the samples that entered the phase; then")
     print("how many samples never chose a valid child in it, and how many chose an invalid one after the handoff")
     print(f"  {'phase':<8} {'valid':<18} {'solved':>22} {'failed':>22}  never  invalid after (solved / failed)")
+    let_go: dict[int, dict[int, np.ndarray]] = {}  # phase -> sample -> its cycles after the handoff, no valid child
     for p, ph in enumerate(phases):
         kids = {spec.children.index(k) for k in spec.valid.get(ph, [])}
         lags, after = {}, Counter()
+        let_go[p] = {}
         for e in np.flatnonzero(out.phase >= p):
             t0, t1 = int(starts[e, p]), int(starts[e, p + 1])
             lags[e] = lag = handoff(chosen[e], kids, t0, t1)
-            if lag is not None and not np.isin(chosen[e, t0 + max(lag, 0) : t1], list(kids)).all():
+            if lag is None:
+                continue
+            t_h = t0 + max(lag, 0)
+            away = t_h + np.flatnonzero(~np.isin(chosen[e, t_h:t1], list(kids)))
+            if away.size:
                 after[bool(solved[e])] += 1
+                let_go[p][e] = away
         ok = [v for e, v in lags.items() if v is not None and solved[e]]
         bad = [v for e, v in lags.items() if v is not None and not solved[e]]
         never = sum(v is None for v in lags.values())
@@ -130,7 +139,39 @@ def report(tree_path: Path, run: int | None) -> None:
             f"  {ph:<8} {names:<18} {quartiles(ok):>22} {quartiles(bad):>22}  {never:5d}  "
             f"{after[True]} / {after[False]}"
         )
+    let_go_report(let_go, out, solved, phases, poses, batch.region_geom[:, 2])
     choices(chosen, starts, out, spec.children, phases)
+
+
+def let_go_report(
+    let_go: dict[int, dict[int, np.ndarray]],
+    out: Outcomes,
+    solved: np.ndarray,
+    phases: tuple[str, ...],
+    poses: np.ndarray,
+    cell_size: np.ndarray,
+) -> None:
+    """How often a phase fails after its valid child was let go (and, chosen again, reset), against the other
+    samples that entered it; then each such failure: how long and how often it was let go, and where first."""
+    print("\nLet go: of the samples whose arbitrator took a phase from its valid child after the handoff, how many")
+    print("failed in that phase, against the other samples that entered it; then each of those failures: the")
+    print("cycles without a valid child, how many times it was let go, and where it was first (in maze cells)")
+    print(f"  {'phase':<8} {'let go: failed there':>22} {'others: failed there':>22}")
+    ended_in = {p: (~solved) & (out.phase == p) for p in let_go}
+    for p, samples in let_go.items():
+        entered = np.flatnonzero(out.phase >= p)
+        mine = np.array(sorted(samples), dtype=int)
+        others = np.setdiff1d(entered, mine)
+        n_mine, n_others = int(ended_in[p][mine].sum()), int(ended_in[p][others].sum())
+        print(f"  {phases[p]:<8} {f'{n_mine} of {mine.size}':>22} {f'{n_others} of {others.size}':>22}")
+    print(f"  {'sample':>6}  {'phase':<8} {'cycles':>6} {'times':>6}  first let go at")
+    for p, samples in let_go.items():
+        for e, away in sorted(samples.items()):
+            if not ended_in[p][e]:
+                continue
+            times = 1 + int((np.diff(away) > 1).sum())
+            x, y = poses[e, away[0], :2] / cell_size[e]
+            print(f"  {f'#{e}':>6}  {phases[p]:<8} {away.size:6d} {times:6d}  ({x:+.1f}, {y:+.1f})")
 
 
 def choices(
