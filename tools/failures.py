@@ -9,9 +9,9 @@ robot entered the phase), solved and failed samples apart, and how many samples 
 it (choosing the valid one again resets it), then how many of those failed in that phase against the other
 samples, each such failure with how long and how often the valid child was let go, and where first.  A child
 handed the robot far from where its own task starts it, or reset on the way, is how a whole task fails more
-often than its children do.  Last, the share of each
-phase's cycles that each child held control, beside the phase's term of the derived fitness: a run stuck on a
-plateau of that fitness shows here which phase it gives to which child.
+often than its children do.  Last, the share of each phase's cycles that each child held control, beside the
+phase's term of the derived fitness: a run stuck on a plateau of that fitness shows here which phase it gives
+to which child.
 
     python tools/failures.py [TREE]             # the root's selected result (trained/)
     python tools/failures.py TREE --run N       # run N's best genome as last checkpointed (runs/), any run
