@@ -119,7 +119,7 @@ def report(tree_path: Path, run: int | None) -> None:
     let_go: dict[int, dict[int, np.ndarray]] = {}  # phase -> sample -> its cycles after the handoff, no valid child
     for p, ph in enumerate(phases):
         kids = {spec.children.index(k) for k in spec.valid.get(ph, [])}
-        lags, after = {}, Counter()
+        lags: dict[int, int | None] = {}
         let_go[p] = {}
         for e in np.flatnonzero(out.phase >= p):
             t0, t1 = int(starts[e, p]), int(starts[e, p + 1])
@@ -129,8 +129,8 @@ def report(tree_path: Path, run: int | None) -> None:
             t_h = t0 + max(lag, 0)
             away = t_h + np.flatnonzero(~np.isin(chosen[e, t_h:t1], list(kids)))
             if away.size:
-                after[bool(solved[e])] += 1
                 let_go[p][e] = away
+        after = Counter(bool(solved[e]) for e in let_go[p])
         ok = [v for e, v in lags.items() if v is not None and solved[e]]
         bad = [v for e, v in lags.items() if v is not None and not solved[e]]
         never = sum(v is None for v in lags.values())
