@@ -4,9 +4,9 @@
 #
 # Budget: the reduced scale of examples/rescue's reduced nodes (4 runs x 60 genomes x 20 samples), 600
 # generations of 3000-cycle samples: 8.64e9 simulated control cycles at most, 5.50e9 simulated.  The shipped
-# rescue tree's budget is 5.03e10 at most (runs x generations x genomes x samples x cycles, summed over its
-# evolved nodes; docs/reproduction.md sets the two side by side), 0.17x; of it, its main arbitrator simulated
-# 7.02e9 and Solve Maze (rescue) 1.51e9.  The same 4 runs at 110 generations (1.58e9 at most, 24.9 min): 25.0 %
+# rescue tree's budget is 7.28e10 at most (runs x generations x genomes x samples x cycles, summed over its
+# evolved nodes; docs/reproduction.md sets the two side by side), 0.12x; of it, its main arbitrator simulated
+# 1.55e10 and Solve Maze (rescue) 1.51e9.  The same 4 runs at 110 generations (1.58e9 at most, 24.9 min): 25.0 %
 # best, 23.2 % mean; at 300 (4.32e9, 46.2 min): 25.0 %, 19.9 %; at 600 (76.5 min): 43.0 % best (one run; the
 # other three 22-25 %), 28.2 % mean.  Raising `generations` extends the runs.
 # Regenerate the shipped result (trained/): hevo evolve examples/monolithic/tree.yaml --from monolithic

@@ -3,8 +3,8 @@
 # fitness (paper §5.2.3): in the room "Exit Room" is the valid choice, in the maze "Solve Maze", once the
 # teammate is found "Return to Room".
 #
-# Scale: the primitives and the maze arbitrators at the paper's 10 runs x 100 genomes x 50 samples, with more
-# generations where they kept improving; the main arbitrator at 20 samples, Exit Room at the reduced `defaults`.
+# Scale: every evolved node but Exit Room at the paper's 10 runs x 100 genomes x 50 samples, with more
+# generations where they kept improving; Exit Room at the reduced `defaults`.
 # Solve Maze (rescue) is Solve Maze evolved on (`start_from`) where the main arbitrator hands it the robot.  The
 # turns are evolved on the junctions their parents choose them at (`task_options`).  NOTES.md beside this file
 # records the experiments behind each of these choices, with their numbers; docs/reproduction.md states each
@@ -13,7 +13,7 @@
 #
 # Regenerate the shipped results (trained/): hevo evolve examples/rescue/tree.yaml --from exit-room
 #   (and --from follow-wall, turn-left, turn-right: or delete trained/ and run hevo evolve); the shipped
-#   results took 315 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
+#   results took 444 min of evolution wall time on this repository's 2-core machine (docs/reproduction.md).
 tree: rescue
 root: rescue
 results: trained
@@ -29,7 +29,7 @@ nodes:
     children: [exit-room, solve-maze-rescue, return-to-room]
     fitness: derived
     valid: {room: [exit-room], maze: [solve-maze-rescue], return: [return-to-room]}
-    evolution: {runs: 10, population: 100, generations: 250}
+    evolution: {runs: 10, population: 100, samples: 50, generations: 250}
     posteval: {samples: 100}
   exit-room:
     kind: evolved-primitive
