@@ -35,6 +35,7 @@ from hevo.pipeline import Resolver, evolve_tree, read_result, with_overrides  # 
 from hevo.sim.world import REACHED_GOAL  # noqa: E402
 from hevo.tree import Tree, load_tree  # noqa: E402
 from tools import plots  # noqa: E402
+from tools.spread import wilson  # noqa: E402
 
 EXPERIMENTS = ("tmaze-hybrid", "rescue", "monolithic", "cleaning")  # cleaning reuses a rescue node: after it
 SCALES = {
@@ -97,9 +98,11 @@ def node_rows(tree: Tree, res: Resolver) -> list[dict]:
         rates = np.array([x["solve_rate"] for x in runs])
         fits = np.array([x["fitness_mean"] for x in runs])
         ev = spec.evolution
+        n = r["posteval"]["samples_per_config"] * r["posteval"]["configs"]
         rows.append({
             "node": name, "kind": spec.kind, "task": spec.task, "scale": f"{ev.runs} × {ev.generations} gen × "
-            f"{ev.population} × {ev.samples}", "best": r["best_solve_rate"], "mean": float(rates.mean()),
+            f"{ev.population} × {ev.samples}", "best": r["best_solve_rate"],
+            "best_interval": list(wilson(round(r["best_solve_rate"] * n), n)), "mean": float(rates.mean()),
             "sd": float(rates.std()), "above80": int((rates >= 0.8).sum()), "above89": int((rates > 0.89).sum()),
             "runs": len(runs), "best_fitness": r["posteval"].get("best_fitness", float(fits.max())),
             "mean_fitness": float(fits.mean()), "sd_fitness": float(fits.std()), "seconds": run_seconds(res, name, r),
@@ -142,13 +145,18 @@ def pct(v: float | None) -> str:
     return "—" if v is None else f"{100 * v:.1f} %"
 
 
+def interval(lo_hi: list[float]) -> str:
+    return f"{100 * lo_hi[0]:.1f}–{100 * lo_hi[1]:.1f}"
+
+
 def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dict:
     res = Resolver(tree)
     rows = node_rows(tree, res)
     md.append(f"\n## {name}\n")
     md.append(f"Tree: `examples/{name}/tree.yaml` (root `{tree.root}`).\n")
-    md.append("| node | kind | task | runs × generations × genomes × samples | best solved | mean ± sd solved | "
-              "runs ≥ 80 % | runs > 89 % | fitness best / mean | evolution wall time | paper |")  # fmt: skip
+    md.append("| node | kind | task | runs × generations × genomes × samples | best solved (95 % interval) | "
+              "mean ± sd solved | runs ≥ 80 % | runs > 89 % | fitness best / mean | evolution wall time | "
+              "paper |")  # fmt: skip
     md.append("|---|---|---|---|---|---|---|---|---|---|---|")
     total = 0.0
     for r in rows:
@@ -159,7 +167,8 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
         total += r["seconds"] or 0.0
         secs = "—" if r["seconds"] is None else f"{r['seconds'] / 60:.1f} min"
         md.append(
-            f"| {r['node']} | {r['kind']} | {r['task']} | {r['scale']} | {pct(r['best'])} | "
+            f"| {r['node']} | {r['kind']} | {r['task']} | {r['scale']} | "
+            f"{pct(r['best'])} ({interval(r['best_interval'])}) | "
             f"{pct(r['mean'])} ± {100 * r['sd']:.1f} | {r['above80']} / {r['runs']} | {r['above89']} / {r['runs']} | "
             f"{r['best_fitness']:.2f} / {r['mean_fitness']:.2f} | {secs} | {paper} |"
         )
