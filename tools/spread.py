@@ -38,7 +38,9 @@ def two_proportion_p(k1: int, k2: int, n: int) -> float:
     return math.erfc(abs(z) / math.sqrt(2))
 
 
-def redraw(counts: np.ndarray, n: int, best: float, runs: int, above: float, draws: int, seed: int = 0):
+def redraw(
+    counts: np.ndarray, n: int, best: float, runs: int, above: float, draws: int, seed: int = 0
+) -> tuple[float, float]:
     """P(best >= `best`) and P(at least `runs` runs > `above`) on a fresh post-evaluation of n samples a run."""
     rng = np.random.default_rng(seed)
     rates = rng.beta(counts + 1, n - counts + 1, size=(draws, counts.size))
