@@ -22,7 +22,7 @@ from codegen.fixed import (
     FixedProgram,
 )
 from codegen.inputs import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, ir_inverse
-from hevo import __version__
+from hevo import __version__, epuck
 from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
 from hevo.sim.world import SENSORS
 
@@ -48,10 +48,16 @@ def c_name(name: str) -> str:
     return ident
 
 
+def c_comment(text: object) -> str:
+    """Text that is safe inside a C block comment: printable ASCII, no comment end, no line break."""
+    return re.sub(r"[^ -~]", "?", str(text)).replace("*/", "*\\/").replace("/*", "/\\*")
+
+
 def _env() -> jinja2.Environment:
     loader = jinja2.FunctionLoader(lambda n: resources.files("codegen").joinpath("templates", n).read_text())
     env = jinja2.Environment(loader=loader, undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
     env.filters["add_l"] = lambda v: f"{v}L"  # int32 literals on 16-bit int targets
+    env.filters["comment"] = c_comment
     return env
 
 
@@ -105,6 +111,9 @@ def generate(fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, sourc
         "flash_threshold": FLASH_THRESHOLD,
         "flash_latch": FLASH_LATCH,
         "baseline_shift": BASELINE_SHIFT,
+        "ir_index": epuck.IR_INDEX,
+        "ambient_index": epuck.AMBIENT_INDEX,
+        "period_ms": round(epuck.CONTROL_PERIOD_S * 1000),
     }
     out.mkdir(parents=True, exist_ok=True)
     env = _env()

@@ -26,11 +26,11 @@ overflow is refused, and the hidden state, whose bound cannot be proved when 0.2
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from hevo import epuck
 from hevo.program import (
     K_CHILD,
     K_END,
@@ -61,8 +61,8 @@ LUT_MIN = -8 << Q_X  # sigma table domain [-8, 8)
 LUT_SHIFT = 8  # Q12 / 16 per entry
 LUT_SIZE = 257
 INT32_MAX = 2**31 - 1
-# wheel command -> steps/s: v = (o - 0.5) * 2 * 0.1 m/s, 1000 steps per 2 pi 20.5 mm
-STEPS_PER_COMMAND = round(2 * 0.1 / (2 * math.pi * 0.0205 / 1000) / ONE * 65536)
+# wheel command -> steps/s: v = (o - 0.5) * 2 * top speed, in motor steps (hevo/epuck.py)
+STEPS_PER_COMMAND = round(2 * epuck.TOP_SPEED_M_S / epuck.STEP_M / ONE * 65536)
 
 # columns of the fixed-point node table
 (F_KIND, F_NIN, F_NHID, F_NOUT, F_IN, F_CHILD, F_PARAM, F_HOFF, F_OOFF, F_ISTATE, F_END, F_PP, F_LOCKING) = range(13)

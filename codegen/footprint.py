@@ -36,6 +36,7 @@ COMPILERS = {
     "epuck2": ["arm-none-eabi-gcc", "-mcpu=cortex-m4", "-mthumb", "-Os", "-ffreestanding",
                "-fno-tree-loop-distribute-patterns"],
 }  # fmt: skip
+TABLE_LIMIT_BYTES = 32767  # int16 offsets; the largest object avr-gcc and the dsPIC PSV window take
 SIZE = {"epuck1": "avr-size", "epuck2": "arm-none-eabi-size"}
 
 
@@ -93,6 +94,25 @@ def worst_stack(su_text: str, prefix: str) -> int:
 def measure(
     fp: FixedProgram, gen_dir: Path, prefix: str, robot: str, ram_budget: int, cycles: bool = True
 ) -> Footprint:
+    nodes = []
+    for row, name in enumerate(fp.names):
+        r = fp.nodes[row]
+        end = int(fp.nodes[row + 1, F_PARAM]) if row + 1 < len(fp.names) else len(fp.params)  # rows in order
+        b, c = int(r[F_NHID]), int(r[F_NOUT])
+        if r[F_KIND] == KIND_PREPROGRAMMED:
+            flash, state = 2 * (end - int(r[F_PARAM])), 2 * 2  # its table; segment and step
+        else:
+            flash, state = 2 * (end - int(r[F_PARAM])) + 2 * b, 6 * b + 6 * c + 2  # weights, rates; y, z, o, u, choice
+        nodes.append(NodeFootprint(name, flash, state))
+    too_big = [
+        f"the {what} table is {2 * n} B: the generated C indexes its tables with 16-bit offsets, and the e-puck1 "
+        f"reads constant data through a 32 KB window"
+        for what, n in (("parameter", len(fp.params)), ("rate", len(fp.rates)))
+        if 2 * n > TABLE_LIMIT_BYTES
+    ]
+    if too_big:  # no compiler would take it: estimate from the node table and fall back to off board
+        ram, flash = sum(n.ram_bytes for n in nodes), sum(n.flash_bytes for n in nodes)
+        return Footprint(robot, ram, flash, 0, 0, 0, ram_budget, False, None, None, nodes, too_big)
     gen_dir = gen_dir.resolve()
     tool = COMPILERS[robot][0]
     if not available("avr" if robot == "epuck1" else "cm4"):
@@ -112,16 +132,6 @@ def measure(
     if cycles and robot == "epuck1":
         run = build_and_run("avr", gen_dir, prefix, work / "cycles", 1, 1000)
         n_cycles = run.cycles_max
-    nodes = []
-    for row, name in enumerate(fp.names):
-        r = fp.nodes[row]
-        end = int(fp.nodes[row + 1, F_PARAM]) if row + 1 < len(fp.names) else len(fp.params)  # rows in order
-        b, c = int(r[F_NHID]), int(r[F_NOUT])
-        if r[F_KIND] == KIND_PREPROGRAMMED:
-            flash, state = 2 * (end - int(r[F_PARAM])), 2 * 2  # its table; segment and step
-        else:
-            flash, state = 2 * (end - int(r[F_PARAM])) + 2 * b, 6 * b + 6 * c + 2  # weights, rates; y, z, o, u, choice
-        nodes.append(NodeFootprint(name, flash, state))
     fits = ram <= ram_budget
     over = [] if fits else [f"RAM {ram} B > budget {ram_budget} B (data {data}, bss {bss}, stack {stack})"]
     return Footprint(

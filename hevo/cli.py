@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 import time
 from collections.abc import Iterable
@@ -261,6 +262,19 @@ def _verify(fp, out_dir: Path, prefix: str, steps: int) -> dict:
     return got
 
 
+def _robot_can_feed(prog, tree_file) -> None:
+    """Refuse a tree that reads inputs the e-puck has no sensor for: on the robot they would stay 0."""
+    from hevo.epuck import ROBOT_INPUTS
+    from hevo.sim.world import SENSORS
+
+    missing = [SENSORS[i] for i in sorted(prog.sensors_read()) if SENSORS[i] not in ROBOT_INPUTS]
+    if missing:
+        raise ConfigError(
+            f"{tree_file}: the tree reads {', '.join(missing)}, which the e-puck has no sensor for (it has "
+            f"{', '.join(ROBOT_INPUTS)}); it runs in simulation only"
+        )
+
+
 RAM_BUDGET = {"epuck1": 2048, "epuck2": 65536}  # bytes the controller may use beside the firmware
 
 
@@ -320,6 +334,7 @@ def export(
         if len(jbot) > 1:
             raise ConfigError(f"{tree_file}: nodes disagree on ctrnn.jbot_compat; the generated C has one setting")
         prog = res.program()
+        _robot_can_feed(prog, tree_file)
         fp = quantise(prog)
         out_dir = Path(out) if out else Path("export") / tree.name
         prefix = f"hevo_{c_name(tree.name)}".lower()
@@ -328,7 +343,7 @@ def export(
     except (ConfigError, QuantisationError, NameError_, HarnessError) as exc:
         _fail(str(exc))
     data = {"tree": tree.name, "target": target, "files": [p.name for p in paths], **report.to_json()}
-    if verify:
+    if verify and report.fits:  # a tree that does not fit runs off board: nothing on board to verify
         from codegen.harness import worst_output_error
 
         data["verified"] = _verify(fp, out_dir, prefix, verify)
@@ -477,6 +492,7 @@ def calibrate(port, protocol, sensors, robot_id, out_file, seconds, rate) -> Non
 
 
 EXIT_LINK_LOST = 4
+MAX_DURATION_S = 7 * 24 * 3600
 
 
 def _jbot_compat(tree) -> bool:
@@ -484,31 +500,57 @@ def _jbot_compat(tree) -> bool:
     return all(getattr(spec, "ctrnn", None) is None or spec.ctrnn.jbot_compat for spec in tree.nodes.values())
 
 
+def _offboard_config(path: str) -> dict:
+    """The off-board runner configuration `hevo export` writes for a tree that does not fit on board."""
+    try:
+        cfg = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"{path}: not an off-board configuration from hevo export ({exc})") from None
+    if not isinstance(cfg, dict) or not isinstance(cfg.get("tree"), str):
+        raise ConfigError(f"{path}: expected a JSON object with the key tree (the tree file), as hevo export writes")
+    return cfg
+
+
 @main.command()
-@click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
+@click.argument("tree_file", metavar="TREE.yaml|offboard.json", type=click.Path(dir_okay=False))
 @click.option("--port", required=True, help="serial device or pyserial URL (/dev/rfcomm0, socket://host:port)")
-@click.option("--protocol", default="epuck1-binary", help="epuck1-ascii, epuck1-binary or epuck2")
-@click.option("--duration", type=float, default=60.0, help="seconds to run")
-@click.option("--period", type=float, default=0.1, help="control period in seconds (0.1 as in simulation)")
+@click.option("--protocol", help="epuck1-ascii, epuck1-binary or epuck2 [default: offboard.json's, else epuck1-binary]")
+@click.option("--duration", type=float, default=60.0, show_default=True, help="seconds to run")
+@click.option("--period", type=float, default=0.1, show_default=True, help="control period in seconds (as simulated)")
 @click.option("--log", "log_file", type=click.Path(dir_okay=False), help="one JSON line per cycle (docs/offboard.md)")
 @click.option("--near-key", is_flag=True, help="Enter toggles the near-robot input (no teammate sensor)")
-@click.option("--baud", type=int, default=115200)
+@click.option("--baud", type=int, default=115200, show_default=True, help="serial line speed")
 def offboard(tree_file, port, protocol, duration, period, log_file, near_key, baud) -> None:
-    """Drive an e-puck over its serial link with a trained tree, off board (motors stop on any exit)."""
+    """Drive an e-puck over its serial link with a trained tree, off board.
+
+    The motors stop on every exit: the end of --duration, an error, a lost link, Ctrl-C, SIGTERM or SIGHUP.
+    Exit status 0 for a clean run, 4 when the link failed (even if it came back), 128 + N when signal N
+    stopped it.
+    """
     from hevo.pipeline import Resolver
-    from hevo.robot.offboard import LinkLost, NearKey, run
+    from hevo.robot.offboard import LinkLost, NearKey, Stopped, run
     from hevo.robot.protocol import PROTOCOLS, Link, ProtocolError
     from hevo.tree import load_tree
 
-    if protocol not in PROTOCOLS:
-        _fail(f"--protocol {protocol}: expected one of {', '.join(PROTOCOLS)}")
-    if duration <= 0 or period <= 0:
-        _fail("--duration and --period must be positive")
+    if not (math.isfinite(duration) and 0 < duration <= MAX_DURATION_S):
+        _fail(f"--duration {duration}: expected seconds in (0, {MAX_DURATION_S}]")
+    if not (math.isfinite(period) and 0.001 <= period <= 10):
+        _fail(f"--period {period}: expected a control period of 0.001 to 10 seconds")
+    if baud < 1:
+        _fail(f"--baud {baud}: expected a positive baud rate")
     try:
+        if tree_file.endswith(".json"):
+            cfg = _offboard_config(tree_file)
+            protocol = protocol or cfg.get("protocol")
+            tree_file = cfg["tree"]
         tree = load_tree(tree_file)
         prog = Resolver(tree).program()
+        _robot_can_feed(prog, tree_file)
     except ConfigError as exc:
         _fail(str(exc))
+    protocol = protocol or "epuck1-binary"
+    if protocol not in PROTOCOLS:
+        _fail(f"--protocol {protocol}: expected one of {', '.join(PROTOCOLS)}")
 
     def connect():
         return Link(port, PROTOCOLS[protocol](), baudrate=baud)
@@ -516,18 +558,22 @@ def offboard(tree_file, port, protocol, duration, period, log_file, near_key, ba
     try:
         summary = run(prog, connect, duration_s=duration, period_s=period, log=Path(log_file) if log_file else None,
                       near=NearKey() if near_key else (lambda: False), jbot_compat=_jbot_compat(tree))  # fmt: skip
-    except ProtocolError as exc:
+    except (ProtocolError, OSError) as exc:
         _fail(str(exc))
     except LinkLost as exc:
         console.print(f"[bold red]error:[/] {escape(str(exc))}; motors stopped where the link allowed")
         sys.exit(EXIT_LINK_LOST)
-    except KeyboardInterrupt:
-        console.print("interrupted: motors stopped")
-        return
+    except Stopped as exc:
+        console.print(f"{exc}: motors stopped")
+        sys.exit(128 + exc.signum)
     console.print(
         f"{summary.cycles} cycles, {summary.overruns} overruns, {summary.reconnects} reconnects, p99 period jitter "
         f"{summary.period_ms_p99_jitter:.2f} ms; motors stopped"
     )
+    if summary.reconnects:
+        console.print(f"[bold red]error:[/] the link failed and was reopened {summary.reconnects} times: the robot "
+                      "stood still meanwhile, so this was not a clean run")  # fmt: skip
+        sys.exit(EXIT_LINK_LOST)
 
 
 @main.command()

@@ -58,6 +58,7 @@ class CTRNNOptions(_Strict):
 
 
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
+MAX_NAME = 64  # a node name becomes a directory, a file and a C identifier
 
 
 class NodeConfig(_Strict):
@@ -85,8 +86,10 @@ class NodeConfig(_Strict):
     @field_validator("name")
     @classmethod
     def _name(cls, v: str) -> str:
-        if not NAME.match(v):
-            raise ValueError("expected a name of letters, digits, '-' and '_', starting with a letter")
+        if not NAME.match(v) or len(v) > MAX_NAME:
+            raise ValueError(
+                f"expected a name of at most {MAX_NAME} letters, digits, '-' and '_', starting with a letter"
+            )
         return v
 
     @field_validator("task")

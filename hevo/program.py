@@ -106,6 +106,10 @@ class Program:
         n = max(int((chosen >= 0).sum()), 1)
         return {self.names[k].split("/")[1]: float((chosen == i).sum() / n) for i, k in enumerate(kids)}
 
+    def sensors_read(self) -> set[int]:
+        """The sensor indices (hevo.sim.world.SENSORS) that some node of the program reads."""
+        return {int(self.links[r[K_IN] + j]) for r in self.nodes for j in range(r[K_NIN])}
+
     def with_genome(self, genome: np.ndarray) -> np.ndarray:
         """The parameter array with `genome` written into the evolving node's block."""
         p = self.params.copy()

@@ -13,7 +13,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from hevo.config import NAME, ConfigError, NodeConfig, format_errors, read_yaml
+from hevo.config import MAX_NAME, NAME, ConfigError, NodeConfig, format_errors, read_yaml
 from hevo.preprogrammed import BEHAVIOURS, Behaviour, behaviour_from
 from hevo.tasks.maze import MazeFileError
 
@@ -144,10 +144,14 @@ def load_tree(path: str | Path, _seen: tuple[Path, ...] = ()) -> Tree:
     errors: list[str] = []
     nodes: dict[str, NodeSpec] = {}
     references: dict[str, tuple[Tree, str]] = {}
-    if not NAME.match(head.tree):
-        errors.append(f"{where('tree')}: tree: expected a name of letters, digits, '-' and '_'")
+    if not NAME.match(head.tree) or len(head.tree) > MAX_NAME:
+        errors.append(f"{where('tree')}: tree: expected a name of at most {MAX_NAME} letters, digits, '-' and '_'")
     for name, raw in head.nodes.items():
         key = ("nodes", name)
+        if not isinstance(name, str) or not NAME.match(name) or len(name) > MAX_NAME:
+            errors.append(f"{where(*key)}: nodes.{str(name)[:MAX_NAME]!r}: expected a name of at most {MAX_NAME} "
+                          "letters, digits, '-' and '_', starting with a letter")  # fmt: skip
+            continue
         if not isinstance(raw, dict):
             errors.append(f"{where(*key)}: nodes.{name}: expected a mapping with at least `kind`")
             continue

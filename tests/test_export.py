@@ -86,9 +86,61 @@ def test_make_firmware_builds_every_target_from_an_export(trained, tmp_path):
     assert res.returncode == 0, res.stdout + res.stderr
     for f in ("equiv-host", "firmware-atmega2560.elf", "equiv-avr.elf", "firmware-epuck2-footprint.elf"):
         assert (tmp_path / "b" / f).exists()
-    assert "both HALs compile against the documented library API" in res.stdout
-    assert "XC16= not given" in res.stdout
+    assert "XC16= not given" in res.stdout and "EPUCK2_LIB= not given" in res.stdout
+    # the HALs are checked against the real libraries only (tools/check_firmware.py): never against copies
+    res = subprocess.run(["make", "-C", str(ROOT / "firmware"), "check-hal", f"GEN={tmp_path / 'gen'}",
+                          f"BUILD={tmp_path / 'b'}"], capture_output=True, text=True, timeout=60)  # fmt: skip
+    assert res.returncode != 0 and "check-hal needs EPUCK1_LIB=DIR" in res.stdout
+    assert not list((ROOT / "firmware").rglob("e_*.h")), "a copy of an e-puck library header"
     # without an export the firmware build says what to do
     res = subprocess.run(["make", "-C", str(ROOT / "firmware"), f"GEN={tmp_path / 'none'}"], capture_output=True,
                          text=True, timeout=60)  # fmt: skip
     assert res.returncode != 0 and "run hevo export first" in res.stdout
+
+
+def test_a_tree_reading_sensors_the_robot_lacks_is_refused():
+    r = run("export", ROOT / "examples" / "cleaning" / "tree.yaml", "--out", "/nonexistent/never-written")
+    assert r.exit_code == 2 and "which the e-puck has no sensor for" in r.output
+    assert "dust_0" in r.output and "button_left" in r.output and "Traceback" not in r.output
+
+
+def test_names_never_reach_the_c_as_code(tmp_path):
+    from codegen.emit import c_comment
+
+    assert "*/" not in c_comment("x */ int evil(void) { } /* y") and "\n" not in c_comment("a\nb")
+    for kind in ("preprogrammed\n    behaviour: follow-wall", "reference\n    tree: other.yaml"):
+        p = tmp_path / "t.yaml"
+        p.write_text(f"tree: t\nroot: 'x */ int evil(void) {{ }} /* y'\nnodes:\n  'x */ int evil(void) {{ }} /* y':\n"
+                     f"    kind: {kind}\n")  # fmt: skip
+        r = run("status", p)
+        assert r.exit_code == 2 and "expected a name of at most 64 letters" in r.output, r.output
+
+
+def _genes(rng, a, b, c):
+    from hevo.ctrnn import Layout
+
+    return rng.normal(0, 3, Layout(a, b, c).genome_length).clip(-10, 10)
+
+
+@pytest.mark.skipif(not available("avr"), reason="no AVR toolchain")
+def test_one_hidden_neuron_compiles_and_a_tree_too_big_for_16_bit_tables_falls_back(tmp_path):
+    import numpy as np
+
+    from codegen.emit import generate
+    from codegen.fixed import quantise
+    from codegen.footprint import measure
+    from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
+
+    rng = np.random.default_rng(0)
+    ir = [0, 1, 2, 3]
+    kids = [Node(k, KIND_PRIMITIVE, ir, 1, params=_genes(rng, 4, 1, 2)) for k in ("a", "b")]
+    fp = quantise(compile_program(Node("root", KIND_ARBITRATOR, ir, 1, params=_genes(rng, 4, 1, 2), children=kids)))
+    generate(fp, "one", tmp_path / "one")
+    assert measure(fp, tmp_path / "one", "hevo_one", "epuck1", 2048, cycles=False).fits
+    every = list(range(17))
+    kids = [Node(f"p{k}", KIND_PRIMITIVE, every, 64, params=_genes(rng, 17, 64, 2)) for k in range(8)]
+    fp = quantise(compile_program(Node("root", KIND_ARBITRATOR, every, 64, params=_genes(rng, 17, 64, 8),
+                                       children=kids)))  # fmt: skip
+    generate(fp, "big", tmp_path / "big")
+    rep = measure(fp, tmp_path / "big", "hevo_big", "epuck1", 2048)
+    assert not rep.fits and "16-bit offsets" in rep.over[0] and rep.ram_bytes > 0

@@ -13,9 +13,9 @@ import numpy as np
 
 from codegen.fixed import ONE, steps_per_s
 from codegen.inputs import FlashDetector, ir_input, ir_inverse
+from hevo.epuck import AMBIENT_INDEX, IR_INDEX
 from hevo.evaluate import Subject, posteval_samples
 from hevo.program import Controller, Program
-from hevo.robot.offboard import AMBIENT_INDEX, IR_INDEX
 from hevo.robot.virtual import VirtualEpuck
 from hevo.sim.kernel import simulate
 from hevo.sim.world import SENSORS

@@ -27,14 +27,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import pymunk
 
+from hevo.epuck import IR_DEG, IR_INDEX, STEP_M
 from hevo.evaluate import keyed
 from hevo.sim.kernel import SimParams
 from hevo.sim.tables import IR_MAX_CM, default_ir_table, ir_raw, raw_to_input
 from hevo.sim.world import AXLE, DT, REGION_ADVANCE, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS, SampleBatch
 from hevo.tasks import TASKS
 
-IR8_DEG = (-17.0, -50.0, -90.0, -150.0, 150.0, 90.0, 50.0, 17.0)  # IR0..IR7
-STEP_M = 2 * math.pi * 0.0205 / 1000  # metres per motor step
 AMBIENT_DARK = 3950
 AMBIENT_PER_FLASH = 400
 WATCHDOG_S = 1.0
@@ -169,10 +168,10 @@ class VirtualEpuck:
         th = self.body.angle
         half = math.radians(self.params.ir_opening_deg) / 2
         out = []
-        for k, deg in enumerate(IR8_DEG):
+        for k, deg in enumerate(IR_DEG):
             a = th + math.radians(deg)
             ox, oy = x + ROBOT_RADIUS * math.cos(a), y + ROBOT_RADIUS * math.sin(a)
-            sensor = (0, 2, 5, 7).index(k) if k in (0, 2, 5, 7) else k % 4
+            sensor = IR_INDEX.index(k) if k in IR_INDEX else k % 4
             row, gain = b.ir_rows[0, sensor], 1.0 + b.ir_offsets[0, sensor]
             vals = []
             for r in range(7):

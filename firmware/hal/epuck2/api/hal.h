@@ -1,4 +1,0 @@
-#ifndef HAL_H
-#define HAL_H
-void halInit(void);
-#endif
