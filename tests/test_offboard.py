@@ -3,12 +3,15 @@ exit, a dropped link retried and then a clean, clear failure."""
 
 import json
 import os
+import signal
 import struct
+import subprocess
 import threading
 import time
 import tty
 from pathlib import Path
 
+import pytest
 from click.testing import CliRunner
 
 from hevo.cli import EXIT_LINK_LOST, main
@@ -136,3 +139,55 @@ def test_replay_bad_logs_name_the_line(tmp_path):
     assert r.exit_code == 2 and f"{bad}:1: not JSON" in r.output
     r = CliRunner().invoke(main, ["replay", str(tmp_path / "none.jsonl")])
     assert r.exit_code == 2 and "cannot read the log" in r.output
+
+
+def _spawn(robot: FakeRobot, *extra: str) -> subprocess.Popen:
+    import sys
+
+    cmd = [sys.executable, "-m", "hevo.cli", "offboard", str(HYBRID), "--port", robot.path, "--period", "0.05", *extra]
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGINT])
+def test_a_signal_stops_the_motors_and_says_so(sig):
+    """A real process on a real pseudo-terminal, killed while it drives: the last command it sends is a stop."""
+    robot = FakeRobot()
+    proc = _spawn(robot, "--duration", "60")
+    deadline = time.monotonic() + 60
+    while not any(s != (0, 0) for s in robot.speeds) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert any(s != (0, 0) for s in robot.speeds), "the tree never drove the wheels"
+    proc.send_signal(sig)
+    out, _ = proc.communicate(timeout=30)
+    time.sleep(0.2)
+    assert proc.returncode == 128 + sig, out
+    assert robot.speeds[-1] == (0, 0), f"last command {robot.speeds[-1]}: motors left running"
+    assert f"stopped by {signal.Signals(sig).name}: motors stopped" in out and "Traceback" not in out
+
+
+def test_a_link_still_down_when_the_run_ends_is_not_a_clean_exit():
+    robot = FakeRobot(drop_after=3)
+    proc = _spawn(robot, "--duration", "1.5")
+    out, _ = proc.communicate(timeout=60)
+    assert proc.returncode == EXIT_LINK_LOST, out
+    assert "link lost" in out and "not back when the run ended" in out and "Traceback" not in out
+    assert robot.speeds[-1] == (0, 0)
+
+
+@pytest.mark.parametrize("opt,value", [("--period", "nan"), ("--period", "inf"), ("--period", "0"),
+                                       ("--duration", "nan"), ("--duration", "inf"), ("--duration", "-1")])  # fmt: skip
+def test_period_and_duration_are_validated(opt, value):
+    r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", "/dev/null", opt, value])
+    assert r.exit_code == 2 and f"{opt} {value}" in r.output and "Traceback" not in r.output
+
+
+def test_offboard_takes_the_configuration_export_writes(tmp_path):
+    cfg = tmp_path / "offboard.json"
+    cfg.write_text(json.dumps({"tree": str(HYBRID), "robot": "epuck1", "protocol": "epuck1-binary", "why": []}))
+    robot = FakeRobot()
+    r = CliRunner().invoke(main, ["offboard", str(cfg), "--port", robot.path, "--duration", "0.3", "--period", "0.05"])
+    assert r.exit_code == 0, r.output
+    assert any(s != (0, 0) for s in robot.speeds) and robot.speeds[-1] == (0, 0)
+    cfg.write_text('{"robot": "epuck1"}')
+    r = CliRunner().invoke(main, ["offboard", str(cfg), "--port", robot.path])
+    assert r.exit_code == 2 and "expected a JSON object with the key tree" in r.output

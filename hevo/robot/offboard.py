@@ -3,14 +3,17 @@
 Every cycle: read the calibrated proximity and ambient values, convert them to the network inputs the
 simulator produced (codegen.inputs: the inverted IR table, the flash detectors — the conversion the on-board
 code uses too), step the tree, send the wheel speeds in steps/s.  Each cycle is one JSON line in the log
-(docs/offboard.md).  The motors are stopped on exit, on Ctrl-C, on an error, and whenever the link fails; a
-failed link is reopened with backoff a few times before the runner gives up with a clear message.
+(docs/offboard.md).  The motors are stopped on every way out: the end of the run, an error, a failed link,
+and SIGINT, SIGTERM or SIGHUP (a closed terminal, a killed job), which end the run as `Stopped`.  A failed
+link is reopened with backoff a few times before the runner gives up; a run whose link failed and did not
+come back by its end raises LinkLost, so that it never looks like a clean run.
 """
 
 from __future__ import annotations
 
 import contextlib
 import json
+import signal
 import threading
 import time
 from collections.abc import Callable
@@ -21,18 +24,51 @@ import numpy as np
 
 from codegen.fixed import ONE, steps_per_s
 from codegen.inputs import FlashDetector, ir_input, ir_inverse
+from hevo.epuck import AMBIENT_INDEX, IR_INDEX
 from hevo.program import Controller, Program
 from hevo.robot.protocol import Link, ProtocolError
 from hevo.sim.world import SENSORS
 
-IR_INDEX = (0, 2, 5, 7)  # hevo's IR inputs (front right, right, left, front left) among the robot's IR0..IR7
-AMBIENT_INDEX = (5, 2)  # light_left <- IR5, light_right <- IR2
 RETRIES = 4
 BACKOFF_S = 0.25
 
 
 class LinkLost(RuntimeError):
     pass
+
+
+class Stopped(RuntimeError):
+    """A signal ended the run (after the motors were stopped)."""
+
+    def __init__(self, signum: int):
+        super().__init__(f"stopped by {signal.Signals(signum).name}")
+        self.signum = signum
+
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+
+@contextlib.contextmanager
+def stop_on_signals():
+    """SIGINT, SIGTERM and SIGHUP raise Stopped in the main thread, once: a second signal while the motors are
+    being stopped is ignored, so it cannot cut the stop short.  Elsewhere than in the main thread (where Python
+    cannot set handlers) this does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    fired = []
+
+    def handler(signum, _frame):
+        if not fired:
+            fired.append(signum)
+            raise Stopped(signum)
+
+    old = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 @dataclass
@@ -70,27 +106,38 @@ def run(
     near: Callable[[], bool] = lambda: False,
     jbot_compat: bool = True,
 ) -> Summary:
+    with stop_on_signals():
+        return _run(program, connect, duration_s, period_s, log, near, jbot_compat)
+
+
+def _run(program, connect, duration_s, period_s, log, near, jbot_compat) -> Summary:
     ctrl = Controller(program, jbot_compat=jbot_compat)
     inv = ir_inverse()
     flashes = (FlashDetector(), FlashDetector())
-    link = connect()
+    logf = open(log, "w", buffering=1) if log else None  # noqa: SIM115 - line-buffered: a kill keeps every cycle
+    try:
+        link = connect()
+    except BaseException:
+        if logf:
+            logf.close()
+        raise
     speeds = (0, 0)
     cycles = overruns = reconnects = failures = 0
     periods: list[float] = []
-    logf = open(log, "w") if log else None  # noqa: SIM115 - closed in finally
     t_start = time.monotonic()
     next_t = t_start
     last = None
+    lost: ProtocolError | None = None  # the link's failure that no reconnection has mended yet
     try:
         while time.monotonic() - t_start < duration_s:
             try:
                 t_link = time.monotonic()
                 r = link.cycle(*speeds)
                 link_ms = (time.monotonic() - t_link) * 1000
-                failures = 0
+                failures, lost = 0, None
             except ProtocolError as exc:
                 link.stop()
-                failures += 1
+                failures, lost = failures + 1, exc
                 if failures > RETRIES:
                     raise LinkLost(f"link lost ({exc}); {RETRIES} reconnections did not bring it back") from None
                 link = _reconnect(connect, link, failures, exc)
@@ -125,9 +172,12 @@ def run(
                 time.sleep(max(0.0, next_t - time.monotonic()))
     finally:
         link.stop()
-        link.ser.close()
+        with contextlib.suppress(OSError):
+            link.ser.close()
         if logf:
             logf.close()
+    if lost is not None:
+        raise LinkLost(f"link lost ({lost}) and not back when the run ended after {duration_s:g} s")
     jitter = float(np.percentile(np.abs(np.array(periods) - period_s) * 1000, 99)) if periods else 0.0
     return Summary(cycles, overruns, reconnects, round(jitter, 3))
 
