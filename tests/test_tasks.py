@@ -182,3 +182,32 @@ def test_follow_wall_side_openings_option(side_openings, status):
     b.start[0] = (0.0, -4 * cs, 0.0)
     out, _ = run_one(constant_genome(0.9, 0.9), b, steps=300, params=replace(QUIET, end_on_collision=True))
     assert out.status[0] == status
+
+
+@pytest.mark.parametrize("name", sorted(TASKS))
+def test_every_task_ends_a_sample_at_the_first_contact(name):
+    """Paper §5.2 and §7.1, as JBotEvolver's evaluation functions do: by default every task stops a sample when
+    the robot first touches a wall or an obstacle.  Scripted: one robot drives straight into whatever is ahead,
+    one curves along the walls (scraping them); the option off, the same robots keep pressing on."""
+    task = TASKS[name]()
+    assert task.opts.end_on_collision and task.sim_params().end_on_collision
+    cfgs = [task.train_configs[k % len(task.train_configs)] for k in range(8)]
+    batch = task.samples([keyed(3, 7, k) for k in range(8)], cfgs)
+    scripted = np.stack([constant_genome(0.95, 0.95), constant_genome(0.95, 0.75)])
+    quiet = replace(task.sim_params(), wheel_noise=0.0, ir_noise=False, jbot_compat=False)
+    out, _ = run_one(scripted, batch, steps=3000, params=quiet)
+    hit = out.status == COLLIDED
+    assert hit.any(), "no scripted robot met a wall"
+    assert np.all(out.collisions[hit] == 1), "a sample went on after its first contact"
+    assert np.all(out.collisions[~hit] == 0)
+    off, _ = run_one(scripted, batch, steps=3000, params=replace(quiet, end_on_collision=False))
+    assert not (off.status == COLLIDED).any() and off.collisions.max() > 1
+
+
+def test_a_colliding_exit_room_sample_scores_half_as_jbotevolver_did():
+    task = TASKS["exit-room"]()
+    batch = task.samples([keyed(0, 1, k) for k in range(2)], [0, 0])
+    out = outcomes(status=[COLLIDED, TIME_EXPIRED], steps=[50, 1000], min_dist=[0.2, 0.2], sample=[0, 1])
+    f = task.fitness(out, batch, 1000)
+    plain = f_exit_room(out, batch.goal_dist, 1000)
+    assert f[0] == pytest.approx(0.5 * plain[0]) and f[1] == pytest.approx(plain[1])

@@ -141,6 +141,16 @@ def budget(tree: Tree) -> float:
     return total
 
 
+def deviations(tree: Tree) -> dict[str, dict[str, object]]:
+    """Per evolved node, the task options it sets against the paper's rule (Options.faithful)."""
+    out = {}
+    for name in tree.order():
+        spec = tree.nodes[name]
+        if isinstance(spec, NodeConfig) and (dev := spec.make_task().opts.deviations()):
+            out[name] = {k: str(v).lower() if isinstance(v, bool) else v for k, v in dev.items()}
+    return out
+
+
 def pct(v: float | None) -> str:
     return "—" if v is None else f"{100 * v:.1f} %"
 
@@ -173,6 +183,12 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
             f"{r['best_fitness']:.2f} / {r['mean_fitness']:.2f} | {secs} | {paper} |"
         )
     md.append(f"\nEvolution wall time of the whole tree on this machine: {total / 60:.1f} min.\n")
+    dev = deviations(tree)
+    if dev:
+        md.append("**Deviations from the paper's rules** (options these results were evolved with; the paper and "
+                  "JBotEvolver run the opposite, docs/simulator.md):\n")  # fmt: skip
+        md.extend(f"- `{node}`: {', '.join(f'`{k}: {v}`' for k, v in opts.items())}" for node, opts in dev.items())
+        md.append("")
     shares = {r["node"]: child_shares(tree, res, r["node"]) for r in rows if r["kind"] == "evolved-arbitrator"}
     if shares:
         md.append("Share of control cycles each child held (each arbitrator's selected controller, 10 samples per "
@@ -217,7 +233,7 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
     md.append(f"![post-evaluation of every run]({images.name}/{name}-solve-rates.png)\n")
     md.append(f"![trajectories]({images.name}/{name}-trajectories.png)\n")
     return {"rows": [{k: v for k, v in r.items() if k not in ("history", "rates", "fits")} for r in rows],
-            "child_shares": shares, **extra}  # fmt: skip
+            "child_shares": shares, "deviations": dev, **extra}  # fmt: skip
 
 
 def main() -> None:

@@ -17,6 +17,7 @@ nodes:
   main:
     kind: evolved-arbitrator
     task: two-rooms
+    task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, dust_0, dust_1, dust_2, dust_3, dust_4, dust_5,
              dust_6, dust_7, button_left, button_right]
     children: [clean, change-room]
@@ -33,6 +34,7 @@ nodes:
   change-room:
     kind: evolved-arbitrator
     task: change-room
+    task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, button_left, button_right]
     children: [open-door, enter-corridor]
     steps: 1000
@@ -40,6 +42,7 @@ nodes:
   open-door:
     kind: evolved-arbitrator
     task: open-door
+    task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, button_left, button_right]
     children: [move-to-button, push-button]
     steps: 600
@@ -47,6 +50,7 @@ nodes:
   move-to-button:
     kind: evolved-primitive
     task: move-to-button
+    task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, button_left, button_right]
     steps: 600
     evolution: {generations: 40}

@@ -20,6 +20,7 @@ nodes:
   monolithic:
     kind: evolved-primitive
     task: rescue
+    task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right, near_robot]
     hidden: 10
     evolution: {generations: 600}

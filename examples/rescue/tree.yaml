@@ -24,6 +24,7 @@ nodes:
   rescue:
     kind: evolved-arbitrator
     task: rescue
+    task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right, near_robot]
     hidden: 10
     children: [exit-room, solve-maze-rescue, return-to-room]
@@ -34,6 +35,7 @@ nodes:
   exit-room:
     kind: evolved-primitive
     task: exit-room
+    task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     evolution: {generations: 60}
   solve-maze:
@@ -46,6 +48,7 @@ nodes:
   solve-maze-rescue:
     kind: evolved-arbitrator
     task: rescue-maze
+    task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     start_from: solve-maze
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
     children: [follow-wall, turn-left, turn-right]
@@ -54,6 +57,7 @@ nodes:
   return-to-room:
     kind: evolved-arbitrator
     task: return-to-room
+    task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     children: [follow-wall, turn-left, turn-right]
     evolution: {runs: 10, population: 100, samples: 50, generations: 200}

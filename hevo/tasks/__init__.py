@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from hevo.sim.kernel import Outcomes, SimParams
 from hevo.sim.tables import default_ir_table
-from hevo.sim.world import REACHED_GOAL, SampleBatch, SampleBuilder
+from hevo.sim.world import COLLIDED, REACHED_GOAL, SampleBatch, SampleBuilder
 from hevo.tasks.fitness import f_exit_room, f_maze, f_monolithic, f_two_rooms
 from hevo.tasks.maze import add_maze_sample, load_maze, maze_configs, turns_beside_straight_way
 from hevo.tasks.rescue import PHASES, add_rescue_sample
@@ -27,9 +27,21 @@ Range = Annotated[list[float], Field(min_length=2, max_length=2)]
 class Options(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
 
+    # the paper ends a sample at the robot's first contact with a wall or an obstacle (§5.2, §7.1), as
+    # JBotEvolver's evaluation functions do; off only for experiments
+    end_on_collision: bool = True
+
     # options added after results were evolved whose default is the task as it was: left out of a node's digest
     # while at their default, so those results stay valid
     digest_omits_default: ClassVar[tuple[str, ...]] = ()
+    # options whose default is the rule the paper and JBotEvolver ran: a node that sets one otherwise deviates
+    # from them, and the reproduction report lists it (tools/reproduce.py)
+    faithful: ClassVar[tuple[str, ...]] = ("end_on_collision",)
+
+    def deviations(self) -> dict[str, object]:
+        """The faithful options this node sets otherwise, with their values."""
+        fields = type(self).model_fields
+        return {k: getattr(self, k) for k in self.faithful if k in fields and getattr(self, k) != fields[k].default}
 
     def digest_dump(self) -> dict:
         d = self.model_dump()
@@ -45,7 +57,6 @@ class Task:
     name: ClassVar[str]
     Opts: ClassVar[type[Options]]
     default_steps: ClassVar[int]
-    end_on_collision: ClassVar[bool] = True
     phases: ClassVar[tuple[str, ...]] = ()  # named phases of a sequential task (derived fitness)
     select_by: ClassVar[str] = "solve_rate"  # how post-evaluation picks a node's best run (or "fitness")
     in_pymunk: ClassVar[bool] = True  # the virtual e-puck's world models this arena (hevo.robot.virtual)
@@ -67,7 +78,7 @@ class Task:
         return list(range(self.n_configs))
 
     def sim_params(self) -> SimParams:
-        return SimParams(end_on_collision=getattr(self.opts, "end_on_collision", self.end_on_collision))
+        return SimParams(end_on_collision=self.opts.end_on_collision)
 
     def samples(self, seeds: Sequence[np.random.SeedSequence], cfgs: Sequence[int]) -> SampleBatch:
         b = SampleBuilder()
@@ -88,7 +99,6 @@ class Task:
 
 class MazeOpts(Options):
     mazes: list[str]
-    end_on_collision: bool = True
 
 
 class MazeTask(Task):
@@ -196,7 +206,11 @@ class ExitRoomOpts(Options):
     box_side: Range = [0.05, 0.2]
     exit_width: float = Field(0.2, gt=0.08)
     three_boxes_above: float = 1.1
-    end_on_collision: bool = False
+    # JBotEvolver's cluttered-room evaluation (ClutteredMazeEvaluationFunction) halves a colliding sample's
+    # fitness; it only matters when collisions end samples, so results evolved without them keep their digest
+    collided_factor: float = Field(0.5, ge=0.0, le=1.0)
+    digest_omits_default: ClassVar[tuple[str, ...]] = ("collided_factor",)
+    faithful: ClassVar[tuple[str, ...]] = ("end_on_collision", "collided_factor")
 
 
 class ExitRoom(Task):
@@ -205,7 +219,6 @@ class ExitRoom(Task):
     name = "exit-room"
     Opts = ExitRoomOpts
     default_steps = 1000
-    end_on_collision = False
 
     def _add(self, b, rng, cfg, n_rows):
         o = self.opts
@@ -221,7 +234,8 @@ class ExitRoom(Task):
         )
 
     def fitness(self, out, batch, max_steps):
-        return f_exit_room(out, batch.goal_dist[out.sample], max_steps)
+        f = f_exit_room(out, batch.goal_dist[out.sample], max_steps)
+        return np.where(out.status == COLLIDED, f * self.opts.collided_factor, f)
 
 
 class RescueOpts(Options):
@@ -229,7 +243,6 @@ class RescueOpts(Options):
     side: Range = [1.0, 1.2]
     box_side: Range = [0.05, 0.2]
     three_boxes_above: float = 1.1
-    end_on_collision: bool = False
     teammate_lag: int = Field(8, ge=1, le=18)  # cycles the teammate trails the robot once found
 
 
@@ -267,7 +280,6 @@ class Rescue(_RescueArena):
     name = "rescue"
     default_steps = 3000
     phases = PHASES
-    end_on_collision = False
 
     def fitness(self, out, batch, max_steps):
         return f_monolithic(out, batch.waypoint_dist[out.sample], len(self.phases))
@@ -324,7 +336,6 @@ RescueMaze.mode = "maze"
 
 class RoomsOpts(Options):
     side: Range = [0.8, 1.2]
-    end_on_collision: bool = False
 
 
 class _TwoRooms(Task):
@@ -334,7 +345,6 @@ class _TwoRooms(Task):
     objective: ClassVar[str]
     single_room: ClassVar[bool] = False
     default_steps = 1000
-    end_on_collision = False
     in_pymunk = False  # doors, buttons, dust and the clean actuator are the batched simulator's only
 
     def _add(self, b, rng, cfg, n_rows):
@@ -388,10 +398,6 @@ class CleanRoom(_Cleaning):
     name = "clean"
     objective = "clean"
     single_room = True
-    end_on_collision = True
-
-    class Opts(RoomsOpts):
-        end_on_collision: bool = True
 
 
 class TwoRooms(_Cleaning):
