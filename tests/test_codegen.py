@@ -16,6 +16,7 @@ from hevo.ctrnn import Layout
 from hevo.pipeline import Resolver
 from hevo.preprogrammed import FollowWall, PushButton, Turn
 from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Controller, Node, compile_program
+from hevo.tasks import TASKS
 from hevo.tree import load_tree
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -230,26 +231,28 @@ def test_fixed_point_tree_solves_as_the_float_tree_in_the_simulator(case):
     assert float_only + fixed_only < batch.size / 2  # most samples end the same way
 
 
-def recorded_trace(prog, task_name: str, steps: int = 960) -> np.ndarray:
-    """Q12 sensor inputs of simulated episodes of `task_name` driven by the float program, end to end (960
-    cycles: one table under the AVR's 32 KB object limit; the harness loops over it)."""
+def recorded_trace(prog, task, steps: int = 960) -> np.ndarray:
+    """Q12 sensor inputs of simulated episodes of `task` driven by the float program, end to end (960 cycles:
+    one table under the AVR's 32 KB object limit; the harness loops over it)."""
     from hevo.evaluate import keyed
     from hevo.sim.kernel import simulate
-    from hevo.tasks import TASKS
 
-    task = TASKS[task_name]()
     cfgs = task.posteval_configs
-    batch = task.samples([keyed(77, 9, k) for k in range(8)], [cfgs[k % len(cfgs)] for k in range(8)])
+    n = 32  # episodes that end at a first collision are short: enough of them to fill the table
+    batch = task.samples([keyed(77, 9, k) for k in range(n)], [cfgs[k % len(cfgs)] for k in range(n)])
     out, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=min(task.default_steps, 1000),
-                        params=task.sim_params(), record=8)  # fmt: skip
-    rows = np.concatenate([rec.sensors[e, : out.steps[e]] for e in range(8)])[:steps]
+                        params=task.sim_params(), record=n)  # fmt: skip
+    rows = np.concatenate([rec.sensors[e, : out.steps[e]] for e in range(n)])[:steps]
     return np.floor(rows * ONE + 0.5).astype(np.int64)
 
 
+def _root_task(name: str):
+    tree = load_tree(ROOT / "examples" / name / "tree.yaml")
+    return tree.nodes[tree.root].make_task()
+
+
 TRACE_CASES = [("synthetic", lambda: synthetic(np.random.default_rng(1)), "solve-maze")] + [
-    (name, (lambda p=prog: p), load_tree(ROOT / "examples" / name / "tree.yaml").nodes[
-        load_tree(ROOT / "examples" / name / "tree.yaml").root].task)
-    for name, prog in example_programs()
+    (name, (lambda p=prog: p), name) for name, prog in example_programs()
 ]  # fmt: skip
 
 
@@ -257,8 +260,9 @@ TRACE_CASES = [("synthetic", lambda: synthetic(np.random.default_rng(1)), "solve
 @pytest.mark.parametrize("case", [c for c, _, _ in TRACE_CASES])
 def test_traces_recorded_from_simulated_episodes_are_bit_exact(tmp_path, case, target):
     need(target)
-    make, task = next((m, t) for c, m, t in TRACE_CASES if c == case)[0:2]
+    make, where = next((m, t) for c, m, t in TRACE_CASES if c == case)[0:2]
     prog = make()
+    task = TASKS[where]() if case == "synthetic" else _root_task(where)  # the root's own task options
     trace = recorded_trace(prog, task)
     assert len(trace) == 960 and trace.max() > 0
     fp = quantise(prog)

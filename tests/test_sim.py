@@ -163,3 +163,63 @@ def test_same_sample_same_noise_for_every_genome():
     g = np.stack([constant_genome(0.7, 0.8)] * 3)
     out, _ = simulate(g, batch, program=ctrnn_program([0, 1, 2, 3], 2), steps=100, params=p)
     assert len(set(out.final_dist)) == 1
+
+
+# ---- JBotEvolver's e-puck sensors (rules: jbotevolver; docs/simulator.md)
+JBOT = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False, jbot_sensors=True,
+                 light_cone_deg=45.0)  # fmt: skip
+
+
+@pytest.mark.parametrize("gap_cm", [12.0, 12.5, 13.5])
+def test_ir_reads_zero_from_12_cm_on_as_jbotevolver_did(gap_cm):
+    """A wall 12 cm or more ahead of the right sensor: JBotEvolver's table stops at 12 cm and reads 0 beyond;
+    hevo 0.1 kept the last row's value (3 of 8 rows read above 0 there)."""
+    g = gap_cm / 100
+    wall = [-1.0, -(ROBOT_RADIUS + g) - 0.1, 1.0, -(ROBOT_RADIUS + g)]
+    batch = arena([wall], (0.0, 0.0, 0.0), ir_row=6)  # a row that reads 0.368 at 12 cm in hevo 0.1's model
+    i_right = SENSORS.index("ir_right")
+    _, rec = run_one(STILL, batch, steps=1, params=JBOT)
+    assert rec.sensors[0, 0, i_right] == 0.0
+    _, old = run_one(STILL, batch, steps=1)
+    assert old.sensors[0, 0, i_right] > 0.1
+
+
+def test_ir_noise_comes_from_the_upper_brackets_integer_std():
+    from hevo.sim.tables import default_ir_table, ir_raw_jbot
+
+    t = default_ir_table()
+    ref, std = t.ref[0], t.std[0]
+    d = 2.5  # between 2 and 3 cm: the 3 cm point's std, truncated
+    base = ir_raw_jbot(t.distances_cm, ref, std, d, 0.0)
+    assert ir_raw_jbot(t.distances_cm, ref, std, d, 1.0) - base == pytest.approx(np.floor(std[5]))
+    assert ir_raw_jbot(t.distances_cm, ref, std, 0.0, 1.0) == ref[0]  # at 0 cm: no noise
+    assert ir_raw_jbot(t.distances_cm, ref, std, 12.0, 1.0) == 0.0
+
+
+@pytest.mark.parametrize(("d_cm", "expected"), [(0.0, 1.0), (5.0, 1.0), (11.0, 1.0), (12.0, 1 - 12 / 13),
+                                                (12.6, 1 - 12.6 / 13), (13.0, 1.0), (13.9, 1.0)])  # fmt: skip
+def test_light_table_readings_at_known_distances(d_cm, expected):
+    """EpuckLightSensor, noise off: 1 - d'/13 through the sensor's own row, above 0.1 read as 1; from 13 cm
+    (the table's end) the reading 0 falls below the row's first value and reads 1, as it did in JBotEvolver."""
+    from hevo.sim.tables import default_light_table, light_input
+
+    t = default_light_table()
+    for row in range(t.ref.shape[0]):
+        assert light_input(t.distances_cm, t.ref[row], t.std[row], d_cm, 0.0) == pytest.approx(expected, abs=1e-9)
+
+
+def test_a_light_is_sensed_once_latched_15_steps_and_boosts_the_crossed_ir_a_step_later():
+    # the robot drives +y past a light 8 cm to the right of its right edge: JBotEvolver's sensors
+    light = [(ROBOT_RADIUS + 0.08, 0.3)]
+    batch = arena([], (0.0, 0.0, np.pi / 2), lights=light)
+    _, rec = run_one(constant_genome(0.75, 0.75), batch, steps=200, params=JBOT)
+    right = rec.sensors[0, :, SENSORS.index("light_right")]
+    left = rec.sensors[0, :, SENSORS.index("light_left")]
+    ir_left = rec.sensors[0, :, SENSORS.index("ir_left")]
+    assert left.sum() == 0
+    on = np.flatnonzero(right == 1.0)
+    assert len(on) == 15 and np.all(np.diff(on) == 1), "one sensing, held 15 steps"
+    assert np.all(right[on[-1] + 1 :] == 0), "the light is ignored once sensed"
+    boosted = np.flatnonzero(ir_left > 0)
+    assert list(boosted) == [on[0] + 1], "the opposite lateral IR rises once, the step after"
+    assert ir_left[on[0] + 1] == pytest.approx(0.35, abs=0.2)

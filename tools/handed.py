@@ -44,10 +44,13 @@ def main() -> None:
     spec = res.tree.nodes[args.node]
     n = args.samples or spec.posteval.samples
     print(f"{args.tree}: {args.node}'s selected controller, {n} samples per configuration")
-    rows = [(spec.task, spec.task_options), *((args.task, o) for o in [{}, *args.options])]
-    for task, opts in rows:
-        label = f"{task} {json.dumps(opts)}" if opts else task
-        print(f"  {solve_rate(res, args.node, task, opts, n):7.1%}  {label}")
+    # the other task runs under the rules the node was evolved with (collisions, the sensor model)
+    own = spec.make_task().opts
+    carried = {"end_on_collision": own.end_on_collision, "rules": own.rules}
+    rows = [(spec.task, spec.task_options, ""), *((args.task, {**carried, **o}, json.dumps(o) if o else "")
+                                                   for o in [{}, *args.options])]  # fmt: skip
+    for task, opts, extra in rows:
+        print(f"  {solve_rate(res, args.node, task, opts, n):7.1%}  {task} {extra}".rstrip())
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ root: main
 results: trained
 defaults:
   evolution: {runs: 4, population: 60, samples: 20}
+  task_options: {rules: hevo-0.1}  # evolved under hevo 0.1's sensor model: a deviation (docs/simulator.md)
   posteval: {samples: 50}
 nodes:
   main:

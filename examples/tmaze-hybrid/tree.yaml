@@ -15,6 +15,8 @@
 tree: tmaze-hybrid
 root: solve-maze
 results: trained
+defaults:
+  task_options: {rules: hevo-0.1}  # evolved under hevo 0.1's sensor model: a deviation (docs/simulator.md)
 nodes:
   solve-maze:
     kind: evolved-arbitrator

@@ -9,7 +9,7 @@ numbers).
 
 from __future__ import annotations
 
-from dataclasses import astuple, dataclass
+from dataclasses import astuple, dataclass, fields
 
 import numba as nb
 import numpy as np
@@ -31,8 +31,8 @@ from hevo.program import (
 )
 from hevo.sim.geometry import GRID_CELL, grid_cell, push_out, ray_rect
 from hevo.sim.jitopts import FASTMATH
-from hevo.sim.rng import normal
-from hevo.sim.tables import default_ir_table, ir_raw, raw_to_input
+from hevo.sim.rng import normal, uniform
+from hevo.sim.tables import default_ir_table, default_light_table, ir_raw, ir_raw_jbot, light_input, raw_to_input
 from hevo.sim.world import (
     AXLE,
     COLLIDED,
@@ -89,38 +89,42 @@ class SimParams:
     dust_period: int = 100  # cycles between dust spots (10 s)
     dust_max: int = 5  # spots present at most
     door_open: int = 400  # cycles the doors stay open after a button press (40 s)
+    # JBotEvolver's e-puck sensors (EpuckIRSensor, EpuckLightSensor; docs/simulator.md): IR zero from 12 cm,
+    # noise from the upper bracket's integer std; the light sensor from the sampled light table at the body
+    # edge, each light sensed once, the IR boost a step later and unclamped.  False: hevo 0.1's model.
+    jbot_sensors: bool = False
 
     def to_array(self) -> np.ndarray:
         return np.array([float(v) for v in astuple(self)], dtype=np.float64)
 
 
-(
-    P_WHEEL_NOISE,
-    P_MAX_SPEED,
-    P_IR_NOISE,
-    P_IR_OPENING,
-    P_IR_RANGE,
-    P_IR_MIN_COS,
-    P_LIGHT_RANGE,
-    P_LIGHT_CONE,
-    P_LIGHT_THRESHOLD,
-    P_LIGHT_BAND,
-    P_LIGHT_LATCH,
-    P_LIGHT_BOOST,
-    P_LIGHT_CROSSED,
-    P_NEAR_RANGE,
-    P_END_ON_COLLISION,
-    P_JBOT,
-    P_TEAMMATE_LAG,
-    P_DUST_RANGE,
-    P_DUST_CONE,
-    P_BUTTON_RANGE,
-    P_BUTTON_CONE,
-    P_CLEAN_REACH,
-    P_DUST_PERIOD,
-    P_DUST_MAX,
-    P_DOOR_OPEN,
-) = range(25)
+_FIELDS = [f.name for f in fields(SimParams)]  # the kernel's parameter vector, in the dataclass's order
+P_WHEEL_NOISE = _FIELDS.index("wheel_noise")
+P_MAX_SPEED = _FIELDS.index("max_speed")
+P_IR_NOISE = _FIELDS.index("ir_noise")
+P_IR_OPENING = _FIELDS.index("ir_opening_deg")
+P_IR_RANGE = _FIELDS.index("ir_range")
+P_IR_MIN_COS = _FIELDS.index("ir_min_cos")
+P_LIGHT_RANGE = _FIELDS.index("light_range")
+P_LIGHT_CONE = _FIELDS.index("light_cone_deg")
+P_LIGHT_THRESHOLD = _FIELDS.index("light_threshold")
+P_LIGHT_BAND = _FIELDS.index("light_band")
+P_LIGHT_LATCH = _FIELDS.index("light_latch")
+P_LIGHT_BOOST = _FIELDS.index("light_ir_boost")
+P_LIGHT_CROSSED = _FIELDS.index("light_ir_crossed")
+P_NEAR_RANGE = _FIELDS.index("near_range")
+P_END_ON_COLLISION = _FIELDS.index("end_on_collision")
+P_JBOT = _FIELDS.index("jbot_compat")
+P_TEAMMATE_LAG = _FIELDS.index("teammate_lag")
+P_DUST_RANGE = _FIELDS.index("dust_range")
+P_DUST_CONE = _FIELDS.index("dust_cone_deg")
+P_BUTTON_RANGE = _FIELDS.index("button_range")
+P_BUTTON_CONE = _FIELDS.index("button_cone_deg")
+P_CLEAN_REACH = _FIELDS.index("clean_reach")
+P_DUST_PERIOD = _FIELDS.index("dust_period")
+P_DUST_MAX = _FIELDS.index("dust_max")
+P_DOOR_OPEN = _FIELDS.index("door_open")
+P_JBOT_SENSORS = _FIELDS.index("jbot_sensors")
 
 
 @dataclass
@@ -167,6 +171,7 @@ def _ir_sensors(
     ir_range = p[P_IR_RANGE]
     min_cos = p[P_IR_MIN_COS]
     noise = p[P_IR_NOISE] != 0.0
+    jbot_sensors = p[P_JBOT_SENSORS] != 0.0
     for k in range(4):
         # sensor origin on the body edge
         sc = cos_t * sens_cos[k] - sin_t * sens_sin[k]
@@ -200,7 +205,10 @@ def _ir_sensors(
                 continue
             d = best * 100.0
             z = normal(rng, spare) if noise else 0.0
-            raw = ir_raw(dist_cm, ref[row], std[row], d, z)
+            if jbot_sensors:
+                raw = ir_raw_jbot(dist_cm, ref[row], std[row], d, z)
+            else:
+                raw = ir_raw(dist_cm, ref[row], std[row], d, z)
             vals[r] = raw_to_input(dist_cm, avg, raw * gain)
         # mean of the 4 highest of 7: insertion sort descending
         for i in range(1, N_RAYS):
@@ -214,9 +222,41 @@ def _ir_sensors(
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def _light_boost(ir, k, boost, rng, spare):
-    """A sensed flash also raises a lateral IR reading: (r + (1 - r) * boost) * (1 + 0.1 N)."""
-    ir[k] = min(1.0, (ir[k] + (1.0 - ir[k]) * boost) * (1.0 + 0.1 * normal(rng, spare)))
+def _light_boost(ir, k, boost, rng, spare, clamp):
+    """A sensed flash also raises a lateral IR reading: (r + (1 - r) * boost) * (1 + 0.1 N), capped at 1 in
+    hevo 0.1's model (JBotEvolver's is not)."""
+    v = (ir[k] + (1.0 - ir[k]) * boost) * (1.0 + 0.1 * normal(rng, spare))
+    ir[k] = min(1.0, v) if clamp else v
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def _jbot_lights(x, y, th, lights, l0, n_l, light_state, light_used, lrow, ldist, lref, lstd, cone_cos, rng, spare,
+                 noise, last, reading):  # fmt: skip
+    """JBotEvolver's EpuckLightSensor over the lights that are on: sensors at +-90 deg on the body edge, a light
+    within 0.14 m and the cone read through the sensor's row of the light table (tables.light_input).  The
+    first reading of 1 makes the light ignored from then on, by both sensors.  `last[j]` is what sensor j read
+    of the last light it looked at, as EpuckIRSensor's boost reads it; `reading[j]` its largest reading."""
+    reach = 0.14
+    for j in range(2):
+        reading[j] = 0.0
+        last[j] = 0.0
+    for li in range(n_l):
+        for j in range(2):
+            res = 0.0
+            if light_state[li] == 1 and not light_used[li]:
+                a = th + (0.5 * np.pi if j == 0 else -0.5 * np.pi)
+                ca = np.cos(a)
+                sa = np.sin(a)
+                dx = lights[l0 + li, 0] - (x + ROBOT_RADIUS * ca)
+                dy = lights[l0 + li, 1] - (y + ROBOT_RADIUS * sa)
+                d = np.sqrt(dx * dx + dy * dy)
+                if d < reach and (d <= 0.0 or (dx * ca + dy * sa) / d > cone_cos):
+                    z = normal(rng, spare) if noise else 0.0
+                    res = light_input(ldist, lref[lrow[j]], lstd[lrow[j]], d * 100.0, z)
+                    if res == 1.0:
+                        light_used[li] = True
+            last[j] = res
+            reading[j] = max(reading[j], res)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
@@ -270,7 +310,7 @@ def run_kernel(
     phase_on_near, lights, light_start, teammate, ir_rows, ir_offsets, seeds,
     rect_door, areas, dust_events, buttons, goal_radius, goal_on_doors,
     fixed, fnodes, flinks, fparams, frates, flut, f_nh, f_no,
-    dist_cm, avg, ref, std, p,
+    dist_cm, avg, ref, std, ldist, lref, lstd, p,
     out_steps, out_status, out_final, out_min, out_coll, out_phase, ph_steps, ph_min, ph_valid, ph_invalid,
     out_clean, out_cross, out_doors, traj, sens_log, leaf_log,
 ):  # fmt: skip
@@ -347,6 +387,14 @@ def run_kernel(
         light_state = np.zeros(max(n_l, 1), dtype=np.int64)  # 0 dark, 1 flashing, 2 spent
         light_used = np.zeros(max(n_l, 1), dtype=np.bool_)
         latch = np.zeros(2, dtype=np.int64)
+        jbot_sensors = p[P_JBOT_SENSORS] != 0.0
+        lrow = np.zeros(2, dtype=np.int64)  # each light sensor's row of the light table, drawn per sample
+        jb_last = np.zeros(2)
+        jb_read = np.zeros(2)
+        jb_prev = np.zeros(2)
+        if jbot_sensors:
+            for j in range(2):
+                lrow[j] = min(int(uniform(rng) * lref.shape[0]), lref.shape[0] - 1)
         near_seen = False
         near_lost = False
         tx = teammate[s, 0]
@@ -406,48 +454,74 @@ def run_kernel(
                 dist_cm, avg, ref, std, ir_rows, ir_offsets, p, rng, spare, vals, near_buf, ir, rect_door, doors_open,
             )  # fmt: skip
             # light flashes: side 0 = left (+90 deg), side 1 = right (-90 deg)
-            sensed0 = False
-            sensed1 = False
-            for li in range(n_l):
-                lx = lights[l0 + li, 0]
-                ly = lights[l0 + li, 1]
-                inband = abs(y - ly) < p[P_LIGHT_BAND]
-                if light_state[li] == 0 and inband:
-                    light_state[li] = 1
-                elif light_state[li] == 1 and not inband:
-                    light_state[li] = 2
-                if light_state[li] != 1:
-                    continue
-                dx = lx - x
-                dy = ly - y
-                d = np.sqrt(dx * dx + dy * dy)
-                reading = 1.0 - d / p[P_LIGHT_RANGE]
-                if reading <= p[P_LIGHT_THRESHOLD] or d <= 0.0:
-                    continue
-                # cos of the angle between the light and each lateral direction (left = +90 deg)
-                c_left = (dx * -sin_t + dy * cos_t) / d
-                for side in range(2):
-                    cc = c_left if side == 0 else -c_left
-                    if cc >= cone_cos:
-                        if side == 0:
-                            sensed0 = True
-                        else:
-                            sensed1 = True
-                        if not light_used[li]:
-                            light_used[li] = True
-                            latch[side] = latch_steps
             crossed = p[P_LIGHT_CROSSED] != 0.0
-            # IR index 2 = left lateral, 1 = right lateral
-            if sensed0:
-                _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, spare)
-            if sensed1:
-                _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, spare)
-            for k in range(4):
-                sv[k] = ir[k]
-            for side in range(2):
-                sv[4 + side] = 1.0 if latch[side] > 0 else 0.0
-                if latch[side] > 0:
-                    latch[side] -= 1
+            if jbot_sensors:
+                # EpuckIRSensor updates before EpuckLightSensor: the boost comes from the light sensors' last step
+                if jb_last[0] > 0.0:
+                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, spare, False)
+                if jb_last[1] > 0.0:
+                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, spare, False)
+                for li in range(n_l):
+                    inband = abs(y - lights[l0 + li, 1]) < p[P_LIGHT_BAND]
+                    if light_state[li] == 0 and inband:
+                        light_state[li] = 1
+                    elif light_state[li] == 1 and not inband:
+                        light_state[li] = 2
+                _jbot_lights(x, y, th, lights, l0, n_l, light_state, light_used, lrow, ldist, lref, lstd, cone_cos,
+                             rng, spare, p[P_IR_NOISE] != 0.0, jb_last, jb_read)  # fmt: skip
+                for side in range(2):  # EpuckLightSensor's fixedvalue: a reading of 1 held for `light_latch` steps
+                    if latch[side] < latch_steps and (jb_prev[side] == 1.0 or jb_read[side] == 1.0):
+                        latch[side] += 1
+                        jb_read[side] = 1.0
+                    else:
+                        latch[side] = 0
+                    jb_prev[side] = jb_read[side]
+                for k in range(4):
+                    sv[k] = ir[k]
+                for side in range(2):
+                    sv[4 + side] = jb_read[side]
+            else:
+                sensed0 = False
+                sensed1 = False
+                for li in range(n_l):
+                    lx = lights[l0 + li, 0]
+                    ly = lights[l0 + li, 1]
+                    inband = abs(y - ly) < p[P_LIGHT_BAND]
+                    if light_state[li] == 0 and inband:
+                        light_state[li] = 1
+                    elif light_state[li] == 1 and not inband:
+                        light_state[li] = 2
+                    if light_state[li] != 1:
+                        continue
+                    dx = lx - x
+                    dy = ly - y
+                    d = np.sqrt(dx * dx + dy * dy)
+                    reading = 1.0 - d / p[P_LIGHT_RANGE]
+                    if reading <= p[P_LIGHT_THRESHOLD] or d <= 0.0:
+                        continue
+                    # cos of the angle between the light and each lateral direction (left = +90 deg)
+                    c_left = (dx * -sin_t + dy * cos_t) / d
+                    for side in range(2):
+                        cc = c_left if side == 0 else -c_left
+                        if cc >= cone_cos:
+                            if side == 0:
+                                sensed0 = True
+                            else:
+                                sensed1 = True
+                            if not light_used[li]:
+                                light_used[li] = True
+                                latch[side] = latch_steps
+                # IR index 2 = left lateral, 1 = right lateral
+                if sensed0:
+                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, spare, True)
+                if sensed1:
+                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, spare, True)
+                for k in range(4):
+                    sv[k] = ir[k]
+                for side in range(2):
+                    sv[4 + side] = 1.0 if latch[side] > 0 else 0.0
+                    if latch[side] > 0:
+                        latch[side] -= 1
             near = 0.0
             if not np.isnan(tx):
                 if near_seen and lag > 0:  # the found teammate follows the robot's trail
@@ -654,6 +728,7 @@ def simulate(
         ep_g, ep_s = (np.asarray(a, dtype=np.int64) for a in pairs)
     n_e = ep_g.shape[0]
     tab = default_ir_table()
+    ltab = default_light_table()
     grid = batch.grid()
     vmask = np.zeros(MAX_PHASES, dtype=np.int64) if valid is None else np.asarray(valid, dtype=np.int64)
     out = Outcomes(
@@ -698,7 +773,7 @@ def simulate(
         batch.ir_rows, batch.ir_offsets, batch.seeds,
         batch.rect_door, batch.areas, batch.dust_events, batch.buttons, batch.goal_radius, batch.goal_on_doors,
         fixed is not None, *farr, f_nh, f_no,
-        tab.distances_cm, tab.avg, tab.ref, tab.std, params.to_array(),
+        tab.distances_cm, tab.avg, tab.ref, tab.std, ltab.distances_cm, ltab.ref, ltab.std, params.to_array(),
         out.steps, out.status, out.final_dist, out.min_dist, out.collisions, out.phase, out.phase_steps,
         out.phase_min_dist, out.phase_valid, out.phase_invalid, out.cleaned, out.crossings, out.doors_opened,
         traj, sens, leaves,

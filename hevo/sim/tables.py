@@ -110,3 +110,71 @@ def raw_to_input(dist: np.ndarray, avg: np.ndarray, raw: float) -> float:
             v = 1.0 - d / IR_MAX_CM
             return v if v > 0.0 else 0.0
     return 0.0
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def ir_raw_jbot(dist: np.ndarray, ref: np.ndarray, std: np.ndarray, d: float, z: float) -> float:
+    """JBotEvolver's EpuckIRSensor.distanceToSensor: 0 from the table's last distance (12 cm) on; else the row
+    interpolated, plus `z * int(std)` of the first table distance at or beyond `d` (none at 0 cm)."""
+    n = dist.shape[0]
+    if d >= dist[n - 1]:
+        return 0.0
+    if d <= dist[0]:
+        return ref[0]
+    i = 1
+    while dist[i] < d:
+        i += 1
+    f = (d - dist[i - 1]) / (dist[i] - dist[i - 1])
+    return ref[i - 1] + f * (ref[i] - ref[i - 1]) + z * np.floor(std[i])
+
+
+@dataclass(frozen=True)
+class LightTable:
+    """Measured ambient-light readings against the distance (cm) to a light: per sensor a row and its std."""
+
+    distances_cm: np.ndarray  # (K,)
+    ref: np.ndarray  # (R, K), falling towards the light (higher = darker)
+    std: np.ndarray  # (R, K)
+
+
+@cache
+def default_light_table() -> LightTable:
+    text = resources.files("hevo.data").joinpath("epuck_light_samples.csv").read_text()
+    rows = [r for r in csv.reader(line for line in text.splitlines() if not line.startswith("#")) if r]
+    header, body = rows[0], rows[1:]
+    dist = np.array([float(h[1:]) for h in header[2:]])
+    ref = {r[1]: [float(v) for v in r[2:]] for r in body if r[0] == "ref"}
+    std = {r[1]: [float(v) for v in r[2:]] for r in body if r[0] == "std"}
+    keys = sorted(ref)
+    return LightTable(dist, np.array([ref[k] for k in keys]), np.array([std[k] for k in keys]))
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def light_input(dist: np.ndarray, ref: np.ndarray, std: np.ndarray, d: float, z: float) -> float:
+    """JBotEvolver's EpuckLightSensor for a light `d` cm from the sensor: the row's reading there plus
+    `z * int(std)` of the upper bracket (0 from the table's last distance on), mapped back through the same
+    row to a distance d' and to 1 - d'/13, then any value above 0.1 to 1.  A reading of 0 (a light 13 cm or
+    more away) is below the row's first value and maps to 1, as it did in JBotEvolver."""
+    n = dist.shape[0]
+    raw = 0.0
+    if d < dist[n - 1]:
+        if d <= dist[0]:
+            raw = ref[0]
+        else:
+            i = 1
+            while dist[i] < d:
+                i += 1
+            f = (d - dist[i - 1]) / (dist[i] - dist[i - 1])
+            raw = ref[i - 1] + f * (ref[i] - ref[i - 1]) + z * np.floor(std[i])
+    if raw >= ref[n - 1]:
+        return 0.0
+    v = 0.0
+    for i in range(n):
+        if raw < ref[i]:
+            if i == 0:
+                v = 1.0
+            else:
+                f = (raw - ref[i - 1]) / (ref[i] - ref[i - 1])
+                v = 1.0 - (dist[i - 1] + f * (dist[i] - dist[i - 1])) / dist[n - 1]
+            break
+    return 1.0 if v > 0.1 else v

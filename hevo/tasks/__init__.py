@@ -7,6 +7,7 @@ configuration k mod n, and post-evaluation runs N samples of every configuration
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
@@ -23,6 +24,25 @@ from hevo.tasks.rooms import PATTERNS, add_rooms_sample
 
 Range = Annotated[list[float], Field(min_length=2, max_length=2)]
 
+# What each `rules` value sets in the simulator.  JBotEvolver's: its EpuckIRSensor and EpuckLightSensor
+# (SimParams.jbot_sensors), the light sensors' cone of +-45 deg (EpuckLightSensor compares the angle with the
+# whole `angle=45` of the configs), the dust and button sensors' cones of +-45 and +-60 deg (PreySensor
+# `angle=90`, WallButtonSensor `angle=120`, halved by LightTypeSensor).  hevo 0.1: SimParams' defaults.
+RULES: dict[str, dict[str, object]] = {
+    "jbotevolver": {"jbot_sensors": True, "light_cone_deg": 45.0, "dust_cone_deg": 45.0, "button_cone_deg": 60.0},
+    "hevo-0.1": {},
+}
+
+
+def ir_rows_drawn(rules: str) -> int:
+    """How many of the IR table's reference rows a sample's sensors draw from: JBotEvolver's configs take the
+    four rows of one robot (`fixedsensor=1, randomizedreferences=0`: e-puck 2419), hevo 0.1 any row."""
+    names = default_ir_table().names
+    if rules == "hevo-0.1":
+        return len(names)
+    robot = names[0].split("/")[0]
+    return sum(n.split("/")[0] == robot for n in names)
+
 
 class Options(BaseModel):
     model_config = ConfigDict(extra="forbid", strict=True)
@@ -30,13 +50,16 @@ class Options(BaseModel):
     # the paper ends a sample at the robot's first contact with a wall or an obstacle (§5.2, §7.1), as
     # JBotEvolver's evaluation functions do; off only for experiments
     end_on_collision: bool = True
+    # the simulation's rules: JBotEvolver's e-puck sensors as its code ran them (docs/simulator.md, "Deviations
+    # from JBotEvolver"), or hevo 0.1's model, which the results shipped before them were evolved with
+    rules: Literal["jbotevolver", "hevo-0.1"] = "jbotevolver"
 
     # options added after results were evolved whose default is the task as it was: left out of a node's digest
     # while at their default, so those results stay valid
     digest_omits_default: ClassVar[tuple[str, ...]] = ()
     # options whose default is the rule the paper and JBotEvolver ran: a node that sets one otherwise deviates
     # from them, and the reproduction report lists it (tools/reproduce.py)
-    faithful: ClassVar[tuple[str, ...]] = ("end_on_collision",)
+    faithful: ClassVar[tuple[str, ...]] = ("end_on_collision", "rules")
 
     def deviations(self) -> dict[str, object]:
         """The faithful options this node sets otherwise, with their values."""
@@ -48,6 +71,8 @@ class Options(BaseModel):
         for k in self.digest_omits_default:
             if getattr(self, k) == type(self).model_fields[k].default:
                 d.pop(k)
+        if d["rules"] == "hevo-0.1":  # the rules of every result evolved before the option existed
+            d.pop("rules")
         return d
 
 
@@ -78,11 +103,11 @@ class Task:
         return list(range(self.n_configs))
 
     def sim_params(self) -> SimParams:
-        return SimParams(end_on_collision=self.opts.end_on_collision)
+        return SimParams(end_on_collision=self.opts.end_on_collision, **RULES[self.opts.rules])
 
     def samples(self, seeds: Sequence[np.random.SeedSequence], cfgs: Sequence[int]) -> SampleBatch:
         b = SampleBuilder()
-        n_rows = default_ir_table().ref.shape[0]
+        n_rows = ir_rows_drawn(self.opts.rules)
         for ss, cfg in zip(seeds, cfgs, strict=True):
             self._add(b, np.random.default_rng(ss), int(cfg), n_rows)
         return b.build()
@@ -210,7 +235,7 @@ class ExitRoomOpts(Options):
     # fitness; it only matters when collisions end samples, so results evolved without them keep their digest
     collided_factor: float = Field(0.5, ge=0.0, le=1.0)
     digest_omits_default: ClassVar[tuple[str, ...]] = ("collided_factor",)
-    faithful: ClassVar[tuple[str, ...]] = ("end_on_collision", "collided_factor")
+    faithful: ClassVar[tuple[str, ...]] = ("end_on_collision", "rules", "collided_factor")
 
 
 class ExitRoom(Task):
@@ -259,7 +284,7 @@ class _RescueArena(Task):
         return len(self.maze.paths)
 
     def sim_params(self) -> SimParams:
-        return SimParams(end_on_collision=self.opts.end_on_collision, teammate_lag=self.opts.teammate_lag)
+        return replace(super().sim_params(), teammate_lag=self.opts.teammate_lag)
 
     def _add(self, b, rng, cfg, n_rows):
         o = self.opts
