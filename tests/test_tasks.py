@@ -211,3 +211,16 @@ def test_a_colliding_exit_room_sample_scores_half_as_jbotevolver_did():
     f = task.fitness(out, batch, 1000)
     plain = f_exit_room(out, batch.goal_dist, 1000)
     assert f[0] == pytest.approx(0.5 * plain[0]) and f[1] == pytest.approx(plain[1])
+
+
+def test_wrong_cells_are_the_other_exits_under_jbotevolvers_rules():
+    """TMazeEnvironment's forbidden squares are the last cells of the maze's other paths; hevo 0.1 made every
+    cell off the sample's path wrong."""
+    from hevo.sim.world import REGION_WRONG
+
+    m = load_maze("tmaze0")
+    for rules, expected in (("jbotevolver", 3), ("hevo-0.1", len(m.cells) - len(m.paths[0]))):
+        task = TASKS["solve-maze"](TASKS["solve-maze"].Opts(rules=rules))
+        b = task.samples([keyed(0, 1, 0)], [0])
+        labels = b.region_labels[b.region_start[0] :]
+        assert int((labels == REGION_WRONG).sum()) - (labels.size - len(m.cells)) == expected

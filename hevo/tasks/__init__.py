@@ -154,6 +154,7 @@ class MazeTask(Task):
         add_maze_sample(
             b, conf, rng, cfg=cfg, n_ir_rows=n_rows, off_path_is_wrong=self.off_path_is_wrong,
             approach=tuple(approach) if approach is not None else None,
+            wrong_exits_only=self.opts.rules == "jbotevolver",
         )  # fmt: skip
 
     def fitness(self, out, batch, max_steps):

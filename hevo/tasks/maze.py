@@ -201,8 +201,13 @@ def add_maze_sample(
     n_ir_rows: int,
     off_path_is_wrong: bool,
     approach: tuple[float, float] | None = None,
+    wrong_exits_only: bool = False,
 ) -> None:
     """Randomise one sample of a maze configuration and append it to the builder.
+
+    Wrong cells end the sample: with `off_path_is_wrong` every cell off the sample's path, or with
+    `wrong_exits_only` (and `off_path_is_wrong`) only the last cells of the maze's other paths, JBotEvolver's
+    forbidden squares (TMazeEnvironment: the exits this sample must not take).
 
     `approach` (m, a range) moves the start along the path's straight approach to that distance before the
     centre of its first turn's cell (never further back than the file's start): a behaviour arbitrator can
@@ -233,8 +238,11 @@ def add_maze_sample(
     nx, ny = hi - lo + 1
     labels = np.full((ny, nx), REGION_WRONG, dtype=np.int8)
     on_path = set(path)
+    wrong = set(range(len(m.cells))) - on_path if off_path_is_wrong else set()
+    if wrong_exits_only:
+        wrong &= {p[-1] for p in m.paths}
     for i, (cx, cy) in enumerate(m.cells):
-        lab = REGION_WRONG if (off_path_is_wrong and i not in on_path) else REGION_NEUTRAL
+        lab = REGION_WRONG if i in wrong else REGION_NEUTRAL
         labels[cy - lo[1], cx - lo[0]] = lab
     gx, gy = m.cells[path[-1]]
     labels[gy - lo[1], gx - lo[0]] = REGION_GOAL
