@@ -130,8 +130,10 @@ def measure(
     ram = data + bss + stack
     n_cycles = None
     if cycles and robot == "epuck1":
-        run = build_and_run("avr", gen_dir, prefix, work / "cycles", 1, 1000)
-        n_cycles = run.cycles_max
+        # the worst step over random inputs and over the saturated ends, which drive arbitrators to switch
+        runs = (build_and_run("avr", gen_dir, prefix, work / "cycles", 1, 1000),
+                build_and_run("avr", gen_dir, prefix, work / "cycles-extreme", 2, 1000, extreme=True))  # fmt: skip
+        n_cycles = max(r.cycles_max for r in runs)
     fits = ram <= ram_budget
     over = [] if fits else [f"RAM {ram} B > budget {ram_budget} B (data {data}, bss {bss}, stack {stack})"]
     return Footprint(

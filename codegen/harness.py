@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.fixed import FixedProgram, new_state, reference_step
+from codegen.fixed import FixedProgram, new_state, reference_step, steps_per_s
 from codegen.inputs import FlashDetector, ir_input, ir_inverse
 from hevo.sim.world import SENSORS
 
@@ -66,7 +66,7 @@ def write_trace(trace: np.ndarray, out: Path) -> Path:
     return p
 
 
-def input_stream(seed: int, steps: int, trace: np.ndarray | None = None):
+def input_stream(seed: int, steps: int, trace: np.ndarray | None = None, extreme: bool = False):
     """The harness's network inputs, cycle by cycle, and the generator state after each draw of them."""
     n = len(SENSORS)
     rng = seed
@@ -78,7 +78,7 @@ def input_stream(seed: int, steps: int, trace: np.ndarray | None = None):
             for i in range(n):
                 if hold[i] == 0:
                     rng = _xorshift(rng)
-                    mode = rng & 3
+                    mode = rng & (1 if extreme else 3)
                     if mode == 0:
                         x[i] = 0
                     elif mode == 1:
@@ -92,19 +92,38 @@ def input_stream(seed: int, steps: int, trace: np.ndarray | None = None):
         rng = yield list(x), rng
 
 
-def reference_run(fp: FixedProgram, seed: int, steps: int, jbot: bool = True, trace: np.ndarray | None = None) -> Run:
+def state_digest(fp: FixedProgram, st, h: int) -> int:
+    """The generated C's `state_digest`: every state word folded in the C's order and widths."""
+    for i in range(fp.n_hidden):
+        y = int(st.y[i]) & M32
+        h = _fnv(_fnv(_fnv(h, y & 0xFFFF), y >> 16), int(st.z[i]))
+    for i in range(fp.n_out):
+        u = int(st.u[i]) & M32
+        h = _fnv(_fnv(_fnv(h, int(st.o[i])), u & 0xFFFF), u >> 16)
+    for i in range(fp.n_istate):
+        h = _fnv(h, int(st.ist[i]))
+    return h
+
+
+def reference_run(
+    fp: FixedProgram, seed: int, steps: int, jbot: bool = True, trace: np.ndarray | None = None, extreme: bool = False
+) -> Run:
     """What equiv.c prints, computed with codegen.fixed.reference_step (inputs from `trace` when given)."""
     st = new_state(fp)
     inv = ir_inverse()
     flashes = [FlashDetector(), FlashDetector()]
     h = 2166136261
+    for table in (fp.nodes.ravel(), fp.links, fp.params, fp.rates, fp.lut):  # the C's table_digest
+        for v in table:
+            h = _fnv(h, int(v))
     cps = []
-    stream = input_stream(seed, steps, trace)
+    stream = input_stream(seed, steps, trace, extreme)
     x, rng = next(stream)
     for t in range(steps):
         l, r, c, leaf = reference_step(fp, st, x, jbot)
-        for v in (l, r, c, leaf):
+        for v in (l, r, c, leaf, steps_per_s(l), steps_per_s(r)):
             h = _fnv(h, v)
+        h = state_digest(fp, st, h)
         rng = _xorshift(rng)
         raw = rng % 4200
         rng = _xorshift(rng)
@@ -156,7 +175,14 @@ def _run(cmd: list[str], timeout: float, **kw) -> subprocess.CompletedProcess:
 
 
 def build_and_run(
-    target: str, gen_dir: Path, prefix: str, work: Path, seed: int, steps: int, trace: np.ndarray | None = None
+    target: str,
+    gen_dir: Path,
+    prefix: str,
+    work: Path,
+    seed: int,
+    steps: int,
+    trace: np.ndarray | None = None,
+    extreme: bool = False,
 ) -> Run:
     """Compile the generated tree with the harness for `target`, run it, parse its output."""
     gen_dir, work = gen_dir.resolve(), work.resolve()
@@ -165,8 +191,10 @@ def build_and_run(
     defs = [
         f'-DHEVO_H="{prefix}.h"', f"-DHEVO_INIT={prefix}_init", f"-DHEVO_STEP={prefix}_step",
         f"-DHEVO_OFFLINE={prefix}_offline", f"-DHEVO_IR={prefix}_ir_input", f"-DHEVO_FLASH={prefix}_flash",
-        f"-DHEVO_N={len(SENSORS)}", f"-I{gen_dir}",
-        f"-DHARNESS_SEED={seed}u", f"-DHARNESS_STEPS={steps}u",
+        f"-DHEVO_N={len(SENSORS)}", f"-I{gen_dir}", "-DHEVO_STATE_DIGEST", f"-DHEVO_DIGEST={prefix}_state_digest",
+        f"-DHEVO_TABLES={prefix}_table_digest",
+        f"-DHEVO_SPS={prefix}_steps_per_s", f"-DHARNESS_SEED={seed}u", f"-DHARNESS_STEPS={steps}u",
+        *(["-DHARNESS_EXTREME"] if extreme else []),
     ]  # fmt: skip
     if trace is not None:
         write_trace(trace, work)
@@ -206,3 +234,45 @@ def build_and_run(
 def _check(res: subprocess.CompletedProcess, what: str) -> None:
     if res.returncode != 0:
         raise HarnessError(f"{what} failed ({res.returncode}):\n{res.stdout[-3000:]}\n{res.stderr[-3000:]}")
+
+
+def recorded_trace(prog, task, steps: int = 960, seed: int = 77) -> np.ndarray:
+    """Q12 sensor inputs of simulated episodes of `task` driven by the float program, end to end: what the
+    robot's controller meets (960 cycles: one table under the AVR's 32 KB object limit)."""
+    from hevo.evaluate import keyed
+    from hevo.sim.kernel import simulate
+
+    cfgs = task.posteval_configs
+    n = 32  # episodes that end at a first collision are short: enough of them to fill the table
+    batch = task.samples([keyed(seed, 9, k) for k in range(n)], [cfgs[k % len(cfgs)] for k in range(n)])
+    out, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=min(task.default_steps, 1000),
+                        params=task.sim_params(), record=n)  # fmt: skip
+    rows = np.concatenate([rec.sensors[e, : out.steps[e]] for e in range(n)])[:steps]
+    return np.floor(rows * 4096 + 0.5).astype(np.int64)
+
+
+def streams(prog, task, steps: int) -> dict[str, dict]:
+    """The input streams `hevo export --verify` checks the C on: random inputs held 1-32 cycles, the saturated
+    ends only, and (when the tree has a task) sensor traces recorded from simulated episodes."""
+    out = {"mixed": {"seed": 1}, "extreme": {"seed": 2, "extreme": True}}
+    if task is not None:
+        out["episodes"] = {"seed": 3, "trace": recorded_trace(prog, task)}
+    return out
+
+
+def verify(fp: FixedProgram, prog, task, gen_dir: Path, prefix: str, steps: int, jbot: bool = True) -> dict:
+    """The generated C against the Python reference on every stream and every target with a toolchain:
+    {target: {stream: "bit-exact" | "DIFFERS"}}, or "no toolchain"."""
+    todo = streams(prog, task, steps)
+    refs = {name: reference_run(fp, steps=steps, jbot=jbot, **kw) for name, kw in todo.items()}
+    got: dict = {}
+    for target in TARGETS:
+        if not available(target):
+            got[target] = "no toolchain"
+            continue
+        got[target] = {}
+        for name, kw in todo.items():
+            run = build_and_run(target, gen_dir, prefix, gen_dir / f".verify-{target}-{name}", steps=steps, **kw)
+            same = run.hash == refs[name].hash and run.checkpoints == refs[name].checkpoints
+            got[target][name] = "bit-exact" if same else "DIFFERS"
+    return got

@@ -17,6 +17,7 @@ STRICT := -std=c99 -Wall -Wextra -Werror -pedantic
 TREE_C := $(wildcard $(GEN)/hevo_*.c)
 HARNESS_DEFS = -include $(GEN)/controller.h -DHEVO_H='"controller.h"' -DHEVO_INIT=hevo_init -DHEVO_STEP=hevo_step \
 	-DHEVO_OFFLINE=hevo_offline -DHEVO_IR=hevo_ir_input -DHEVO_FLASH=hevo_flash -DHEVO_N=HEVO_N_SENSORS \
+	-DHEVO_STATE_DIGEST -DHEVO_DIGEST=hevo_state_digest -DHEVO_TABLES=hevo_table_digest -DHEVO_SPS=hevo_steps_per_s \
 	-DHARNESS_SEED=1u -DHARNESS_STEPS=10000u -I$(GEN)
 CM4 := -mcpu=cortex-m4 -mthumb -Os -ffreestanding -nostdlib -nostartfiles -fno-tree-loop-distribute-patterns
 

@@ -241,23 +241,18 @@ def _evolve_node(config: str, over: dict, out: str | None) -> None:
 EXIT_DOES_NOT_FIT = 3
 
 
-def _verify(fp, out_dir: Path, prefix: str, steps: int) -> dict:
-    """The generated C on every target there is a toolchain for, against the Python reference."""
-    from codegen.harness import TARGETS, HarnessError, available, build_and_run, reference_run
+def _verify(fp, prog, task, out_dir: Path, prefix: str, steps: int, jbot: bool) -> dict:
+    """The generated C on every target there is a toolchain for, on every stream, against the Python reference."""
+    from codegen.harness import HarnessError, verify
 
-    ref = reference_run(fp, 1, steps)
-    got = {}
-    for target in TARGETS:
-        if not available(target):
-            got[target] = "no toolchain"
-            continue
-        try:
-            run = build_and_run(target, out_dir, prefix, out_dir / f".verify-{target}", 1, steps)
-        except HarnessError as exc:
-            _fail(f"verification on {target}: {exc}")
-        got[target] = "bit-exact" if run.hash == ref.hash and run.checkpoints == ref.checkpoints else "DIFFERS"
-        console.print(f"{target}: {steps} control cycles, {got[target]}")
-    if "DIFFERS" in got.values():
+    try:
+        got = verify(fp, prog, task, out_dir, prefix, steps, jbot)
+    except HarnessError as exc:
+        _fail(f"verification: {exc}")
+    for target, res in got.items():
+        text = res if isinstance(res, str) else ", ".join(f"{k} {v}" for k, v in res.items())
+        console.print(f"{target}: {steps} control cycles per stream: {text}")
+    if any(isinstance(r, dict) and "DIFFERS" in r.values() for r in got.values()):
         _fail(f"the generated C differs from the Python fixed-point reference: {got}")
     return got
 
@@ -315,6 +310,8 @@ def export(
     budget = ram_budget if ram_budget is not None else RAM_BUDGET[robot]
     if budget < 1:
         _fail("--ram-budget must be a positive number of bytes")
+    if verify is not None and not 1 <= verify <= 1_000_000:
+        _fail(f"--verify {verify}: expected a number of control cycles from 1 to 1000000")
     try:
         from hevo.pipeline import with_overrides
 
@@ -338,7 +335,8 @@ def export(
         fp = quantise(prog)
         out_dir = Path(out) if out else Path("export") / tree.name
         prefix = f"hevo_{c_name(tree.name)}".lower()
-        paths = generate(fp, tree.name, out_dir, jbot=jbot.pop() if jbot else True, source=str(tree_file))
+        jbot_c = next(iter(jbot), True)
+        paths = generate(fp, tree.name, out_dir, jbot=jbot_c, source=str(tree_file))
         report = measure(fp, out_dir, prefix, robot, budget, cycles=not no_cycles)
     except (ConfigError, QuantisationError, NameError_, HarnessError) as exc:
         _fail(str(exc))
@@ -346,7 +344,9 @@ def export(
     if verify and report.fits:  # a tree that does not fit runs off board: nothing on board to verify
         from codegen.harness import worst_output_error
 
-        data["verified"] = _verify(fp, out_dir, prefix, verify)
+        root = tree.nodes[tree.root]
+        task = root.make_task() if hasattr(root, "make_task") else None
+        data["verified"] = _verify(fp, prog, task, out_dir, prefix, verify, jbot_c)
         data["fixed_vs_float"] = worst_output_error(res.program(), fp, min(verify, 2000))
         e = data["fixed_vs_float"]
         console.print(f"fixed vs float over {e['steps']} cycles: worst wheel-command error {e['worst']:.4f}, median "

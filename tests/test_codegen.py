@@ -2,6 +2,7 @@
 and a Cortex-M4 (QEMU); saturation under extreme weights; the 16-bit-int hazard a missing widening would be;
 the float and fixed-point trees side by side."""
 
+import dataclasses
 import os
 import re
 from pathlib import Path
@@ -11,7 +12,7 @@ import pytest
 
 from codegen.emit import NameError_, c_name, generate
 from codegen.fixed import ONE, Y_SAT, QuantisationError, new_state, quantise, reference_step
-from codegen.harness import TARGETS, available, build_and_run, reference_run
+from codegen.harness import TARGETS, available, build_and_run, recorded_trace, reference_run
 from hevo.ctrnn import Layout
 from hevo.pipeline import Resolver
 from hevo.preprogrammed import FollowWall, PushButton, Turn
@@ -231,21 +232,6 @@ def test_fixed_point_tree_solves_as_the_float_tree_in_the_simulator(case):
     assert float_only + fixed_only < batch.size / 2  # most samples end the same way
 
 
-def recorded_trace(prog, task, steps: int = 960) -> np.ndarray:
-    """Q12 sensor inputs of simulated episodes of `task` driven by the float program, end to end (960 cycles:
-    one table under the AVR's 32 KB object limit; the harness loops over it)."""
-    from hevo.evaluate import keyed
-    from hevo.sim.kernel import simulate
-
-    cfgs = task.posteval_configs
-    n = 32  # episodes that end at a first collision are short: enough of them to fill the table
-    batch = task.samples([keyed(77, 9, k) for k in range(n)], [cfgs[k % len(cfgs)] for k in range(n)])
-    out, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=min(task.default_steps, 1000),
-                        params=task.sim_params(), record=n)  # fmt: skip
-    rows = np.concatenate([rec.sensors[e, : out.steps[e]] for e in range(n)])[:steps]
-    return np.floor(rows * ONE + 0.5).astype(np.int64)
-
-
 def _root_task(name: str):
     tree = load_tree(ROOT / "examples" / name / "tree.yaml")
     return tree.nodes[tree.root].make_task()
@@ -271,3 +257,23 @@ def test_traces_recorded_from_simulated_episodes_are_bit_exact(tmp_path, case, t
     ref = reference_run(fp, 5, STEPS, trace=trace)  # the trace ten times over, the state carried on
     got = build_and_run(target, tmp_path / "gen", prefix, tmp_path / "work", 5, STEPS, trace=trace)
     assert got.hash == ref.hash and got.checkpoints == ref.checkpoints
+
+
+@pytest.mark.parametrize("table", ["nodes", "links", "params", "rates", "lut"])
+def test_one_more_on_any_table_entry_is_caught_by_the_harness(tmp_path, table):
+    """Mutation test of the equivalence check: C generated from a table with one entry off by one (anywhere:
+    an unused column, a flat end of the sigmoid table) hashes differently from the reference of the true table."""
+    need("host")
+    fp = quantise(synthetic(np.random.default_rng(1)))
+    ref = reference_run(fp, 1, 1000)
+    arr = getattr(fp, table)
+    rng = np.random.default_rng(len(table))
+    for k, flat in enumerate(rng.integers(0, arr.size, 4)):
+        mutated = dataclasses.replace(fp, **{table: arr.copy()})
+        getattr(mutated, table).flat[flat] += 1
+        d = tmp_path / f"m{k}"
+        generate(mutated, "mutant", d)
+        run = build_and_run("host", d, "hevo_mutant", d / "w", 1, 1000)
+        assert run.hash != ref.hash, f"{table} entry {flat} + 1 went unnoticed"
+    generate(fp, "same", tmp_path / "same")  # and the true table matches
+    assert build_and_run("host", tmp_path / "same", "hevo_same", tmp_path / "sw", 1, 1000).hash == ref.hash

@@ -1,6 +1,8 @@
 /* Equivalence harness: the generated tree fed a deterministic stream of Q12 inputs (xorshift32: values held
- * for 1-32 cycles, a quarter of them 0, a quarter 4096, the rest uniform; or, with HARNESS_TRACE, a trace
- * recorded from simulated episodes), every output folded into an FNV-1a hash.  codegen/harness.py computes the same stream and hash with the Python fixed-point reference.  The same
+ * for 1-32 cycles, a quarter of them 0, a quarter 4096, the rest uniform; with HARNESS_EXTREME only 0 and 4096;
+ * or, with HARNESS_TRACE, a trace recorded from simulated episodes).  Every cycle its outputs, the active
+ * primitive, the wheel speeds in motor steps and the controller's whole state (HEVO_DIGEST) are folded into an
+ * FNV-1a hash.  codegen/harness.py computes the same stream and hash with the Python fixed-point reference.  The same
  * source runs on the host, on the AVR (16-bit int) and on a Cortex-M4; each target supplies putch() and
  * finish(), and may define CYCLES_BEGIN / CYCLES_END to count the cycles of one control step. */
 #include <stdint.h>
@@ -64,6 +66,7 @@ void harness(uint32_t seed, uint32_t steps)
     uint8_t i, leaf;
     rng = seed;
     HEVO_INIT();
+    h = HEVO_TABLES(h, fnv);
     for (i = 0; i < HEVO_N; i++) {
         in[i] = 0;
         hold[i] = 0;
@@ -77,6 +80,9 @@ void harness(uint32_t seed, uint32_t steps)
 #else
             if (hold[i] == 0) {
                 uint32_t mode = xorshift() & 3u;
+#ifdef HARNESS_EXTREME
+                mode &= 1u; /* only the saturated ends: 0 and 4096 */
+#endif
                 in[i] = mode == 0u ? 0 : (mode == 1u ? 4096 : (int16_t)(xorshift() % 4097u));
                 hold[i] = (uint8_t)(1u + (xorshift() & 31u));
             }
@@ -93,6 +99,9 @@ void harness(uint32_t seed, uint32_t steps)
         h = fnv(h, (uint16_t)out[1]);
         h = fnv(h, (uint16_t)out[2]);
         h = fnv(h, leaf);
+        h = fnv(h, (uint16_t)HEVO_SPS(out[0]));
+        h = fnv(h, (uint16_t)HEVO_SPS(out[1]));
+        h = HEVO_DIGEST(h, fnv);
         {   /* the input side: one random calibrated IR reading and one ambient reading per side */
             int16_t raw = (int16_t)(xorshift() % 4200u), amb0 = (int16_t)(3000u + xorshift() % 1096u);
             int16_t amb1 = (int16_t)(3900u + xorshift() % 100u);
