@@ -1,4 +1,4 @@
-"""C emission: the quantised tree rendered through the jinja2 templates in codegen/templates/."""
+"""C emission: the quantised tree rendered through the jinja2 templates in templates/."""
 
 from __future__ import annotations
 
@@ -8,7 +8,8 @@ from pathlib import Path
 
 import jinja2
 
-from codegen.fixed import (
+from hevo import __version__, epuck
+from hevo.codegen.fixed import (
     F_NHID,
     LUT_MIN,
     LUT_SHIFT,
@@ -21,8 +22,7 @@ from codegen.fixed import (
     Y_SAT,
     FixedProgram,
 )
-from codegen.inputs import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, ir_inverse
-from hevo import __version__, epuck
+from hevo.codegen.inputs import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, ir_inverse
 from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
 from hevo.sim.world import SENSORS
 
@@ -54,7 +54,7 @@ def c_comment(text: object) -> str:
 
 
 def _env() -> jinja2.Environment:
-    loader = jinja2.FunctionLoader(lambda n: resources.files("codegen").joinpath("templates", n).read_text())
+    loader = jinja2.FunctionLoader(lambda n: resources.files("hevo.templates").joinpath(n).read_text())
     env = jinja2.Environment(loader=loader, undefined=jinja2.StrictUndefined, keep_trailing_newline=True)
     env.filters["add_l"] = lambda v: f"{v}L"  # int32 literals on 16-bit int targets
     env.filters["comment"] = c_comment

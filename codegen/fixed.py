@@ -1,6 +1,6 @@
 """Quantisation of a compiled tree and the pure-integer reference of one control cycle.
 
-The generated C (codegen/templates/) and codegen/fixed_nb.py compute the same integers; `reference_step`
+The generated C (templates/) and codegen/fixed_nb.py compute the same integers; `reference_step`
 (stepping fixed_nb from Python) is the oracle the C is checked against bit for bit.  Formats (all values int16
 or int32, every product widened explicitly):
 
@@ -194,7 +194,7 @@ class FixedState:
 
 
 def new_state(fp: FixedProgram) -> FixedState:
-    from codegen.fixed_nb import arrays, fixed_reset
+    from hevo.codegen.fixed_nb import arrays, fixed_reset
 
     nodes, links, prm, rates, lut = tables = arrays(fp)
     st = FixedState(
@@ -214,7 +214,7 @@ def new_state(fp: FixedProgram) -> FixedState:
 def reference_step(fp: FixedProgram, st: FixedState, x: list[int], jbot: bool = True) -> tuple[int, int, int, int]:
     """One control cycle from Q12 inputs `x` (one per sensor): (left, right, clean) commands in Q12 and the row
     of the active primitive.  Mirrors hevo.program.program_step in integers."""
-    from codegen.fixed_nb import fixed_step
+    from hevo.codegen.fixed_nb import fixed_step
 
     nodes, links, prm, rates, lut = st.tables
     xs = np.asarray(x, dtype=np.int64)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from codegen.fixed import (
+from hevo.codegen.fixed import (
     F_CHILD,
     F_END,
     F_HOFF,

@@ -1,7 +1,7 @@
 """Footprint of a generated controller, measured with the real cross compilers, not estimated.
 
 RAM  = .data + .bss of the controller object + its worst-case stack (from -fstack-usage along the call graph
-       of codegen/templates/tree.c.j2), flash = .text + .data (the tables are in flash: PROGMEM on the AVR).
+       of templates/tree.c.j2), flash = .text + .data (the tables are in flash: PROGMEM on the AVR).
 e-puck1 figures come from avr-gcc for the ATmega2560, the proxy for the dsPIC30F6014A (both 16-bit int, no
 FPU; XC16 is not in Debian); e-puck2 figures from arm-none-eabi-gcc for the Cortex-M4.  Cycles per control
 step are counted on the AVR under simavr, which is cycle-accurate.
@@ -14,8 +14,8 @@ import subprocess
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from codegen.fixed import F_KIND, F_NHID, F_NOUT, F_PARAM, FixedProgram
-from codegen.harness import CFLAGS, HarnessError, available, build_and_run
+from hevo.codegen.fixed import F_KIND, F_NHID, F_NOUT, F_PARAM, FixedProgram
+from hevo.codegen.harness import CFLAGS, HarnessError, available, build_and_run
 from hevo.program import KIND_PREPROGRAMMED
 
 EPUCK1_MIPS = 14.7456e6

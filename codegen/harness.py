@@ -7,15 +7,16 @@ import re
 import shutil
 import subprocess
 from dataclasses import dataclass
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-from codegen.fixed import FixedProgram, new_state, reference_step, steps_per_s
-from codegen.inputs import FlashDetector, ir_input, ir_inverse
+from hevo.codegen.fixed import FixedProgram, new_state, reference_step, steps_per_s
+from hevo.codegen.inputs import FlashDetector, ir_input, ir_inverse
 from hevo.sim.world import SENSORS
 
-HARNESS = Path(__file__).resolve().parents[1] / "firmware" / "harness"
+HARNESS = Path(str(resources.files("hevo.firmware"))) / "harness"  # package data: found installed too
 CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
 TARGETS = ("host", "avr", "cm4")
 TOOLS = {"host": ["gcc"], "avr": ["avr-gcc", "simavr"], "cm4": ["arm-none-eabi-gcc", "qemu-system-arm"]}

@@ -8,7 +8,7 @@
   below a running baseline (an exponential average over about 8 cycles) sets the sensor to 1 for `latch`
   cycles, as the simulator's flash detector does; a light that stays on is absorbed by the baseline.
 
-The generated C computes the same integers (codegen/templates/tree.c.j2).
+The generated C computes the same integers (templates/tree.c.j2).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from codegen.fixed import ONE
+from hevo.codegen.fixed import ONE
 from hevo.sim.tables import IR_FLOOR_RAW, IR_MAX_CM, IRTable, default_ir_table
 
 FLASH_THRESHOLD = 50  # raw ambient units below the baseline (a calibration parameter)

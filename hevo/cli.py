@@ -243,7 +243,7 @@ EXIT_DOES_NOT_FIT = 3
 
 def _verify(fp, prog, task, out_dir: Path, prefix: str, steps: int, jbot: bool) -> dict:
     """The generated C on every target there is a toolchain for, on every stream, against the Python reference."""
-    from codegen.harness import HarnessError, verify
+    from hevo.codegen.harness import HarnessError, verify
 
     try:
         got = verify(fp, prog, task, out_dir, prefix, steps, jbot)
@@ -296,10 +296,10 @@ def export(
 
     Exits 3, and writes an off-board runner configuration instead, when the tree does not fit the RAM budget.
     """
-    from codegen.emit import NameError_, c_name, generate
-    from codegen.fixed import QuantisationError, quantise
-    from codegen.footprint import measure
-    from codegen.harness import HarnessError
+    from hevo.codegen.emit import NameError_, c_name, generate
+    from hevo.codegen.fixed import QuantisationError, quantise
+    from hevo.codegen.footprint import measure
+    from hevo.codegen.harness import HarnessError
     from hevo.pipeline import Resolver
     from hevo.tree import load_tree
 
@@ -342,7 +342,7 @@ def export(
         _fail(str(exc))
     data = {"tree": tree.name, "target": target, "files": [p.name for p in paths], **report.to_json()}
     if verify and report.fits:  # a tree that does not fit runs off board: nothing on board to verify
-        from codegen.harness import worst_output_error
+        from hevo.codegen.harness import worst_output_error
 
         root = tree.nodes[tree.root]
         task = root.make_task() if hasattr(root, "make_task") else None

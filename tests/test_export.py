@@ -9,8 +9,8 @@ import pytest
 from click.testing import CliRunner
 from test_tree import TREE, write
 
-from codegen.harness import available
 from hevo.cli import EXIT_DOES_NOT_FIT, main
+from hevo.codegen.harness import available
 from hevo.pipeline import evolve_tree
 from hevo.tree import load_tree
 
@@ -105,7 +105,7 @@ def test_a_tree_reading_sensors_the_robot_lacks_is_refused():
 
 
 def test_names_never_reach_the_c_as_code(tmp_path):
-    from codegen.emit import c_comment
+    from hevo.codegen.emit import c_comment
 
     assert "*/" not in c_comment("x */ int evil(void) { } /* y") and "\n" not in c_comment("a\nb")
     for kind in ("preprogrammed\n    behaviour: follow-wall", "reference\n    tree: other.yaml"):
@@ -126,9 +126,9 @@ def _genes(rng, a, b, c):
 def test_one_hidden_neuron_compiles_and_a_tree_too_big_for_16_bit_tables_falls_back(tmp_path):
     import numpy as np
 
-    from codegen.emit import generate
-    from codegen.fixed import quantise
-    from codegen.footprint import measure
+    from hevo.codegen.emit import generate
+    from hevo.codegen.fixed import quantise
+    from hevo.codegen.footprint import measure
     from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
 
     rng = np.random.default_rng(0)

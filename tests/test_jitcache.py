@@ -18,7 +18,7 @@ def test_the_cache_directory_changes_with_any_source(tmp_path):
 
 
 def test_hevo_kernels_cache_under_the_hash_of_its_sources():
-    from codegen.fixed_nb import fixed_step
+    from hevo.codegen.fixed_nb import fixed_step
     from hevo.ctrnn import ctrnn_step
 
     if os.environ.get("NUMBA_CACHE_DIR"):

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from codegen.fixed import ONE, steps_per_s
+from hevo.codegen.fixed import ONE, steps_per_s
 from hevo.config import ConfigError
 from hevo.program import Controller, Program
 from hevo.sim.world import SENSORS

@@ -14,9 +14,9 @@ from dataclasses import astuple, dataclass, fields
 import numba as nb
 import numpy as np
 
-from codegen.fixed import FixedProgram
-from codegen.fixed_nb import arrays as fixed_arrays
-from codegen.fixed_nb import fixed_reset, fixed_step
+from hevo.codegen.fixed import FixedProgram
+from hevo.codegen.fixed_nb import arrays as fixed_arrays
+from hevo.codegen.fixed_nb import fixed_reset, fixed_step
 from hevo.program import (
     K_ISTATE,
     K_KIND,
@@ -316,7 +316,7 @@ def run_kernel(
 ):  # fmt: skip
     """Run every episode e = (genome ep_genome[e], sample ep_sample[e]) to its end, the controller being the
     compiled program (`hevo.program`) with the genome written at `evo_off` — or, when `fixed`, its quantised
-    twin (codegen.fixed_nb) fed the sensor values in Q12.
+    twin (codegen/fixed_nb.py) fed the sensor values in Q12.
 
     `traj` (E_rec, steps, 3), `sens_log` (E_rec, steps, N_SENSORS) and `leaf_log` (E_rec, steps: the active
     primitive's row) record the first E_rec episodes.

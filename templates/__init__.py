@@ -1,0 +1,1 @@
+"""The jinja2 templates of the generated C: package data of hevo (installed as hevo.templates)."""
