@@ -2,12 +2,31 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
 from hevo.ctrnn import Layout
 from hevo.sim.kernel import Outcomes, SimParams, ctrnn_program, simulate
 from hevo.sim.world import MAX_PHASES, REGION_NEUTRAL, SampleBuilder
+
+# What `make toolchains` installs; `make test` sets HEVO_REQUIRE_TOOLCHAINS, so a missing one fails the C checks
+APT = "apt-get install -y --no-install-recommends gcc make gcc-avr avr-libc simavr gcc-arm-none-eabi qemu-system-arm"
+
+
+def require(*targets: str) -> None:
+    """Skip (or, under `make test`, fail) a test whose cross toolchains or simulators are missing, saying how to
+    install them: a C check never passes by being skipped unseen."""
+    from hevo.codegen.harness import available
+
+    missing = [t for t in targets if not available(t)]
+    if missing:
+        msg = f"no {', '.join(missing)} toolchain; install with: {APT}"
+        if os.environ.get("HEVO_REQUIRE_TOOLCHAINS"):
+            pytest.fail(msg)
+        pytest.skip(msg)
+
 
 QUIET = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False)
 

@@ -3,16 +3,16 @@ and a Cortex-M4 (QEMU); saturation under extreme weights; the 16-bit-int hazard 
 the float and fixed-point trees side by side."""
 
 import dataclasses
-import os
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import require
 
 from hevo.codegen.emit import NameError_, c_name, generate
 from hevo.codegen.fixed import ONE, Y_SAT, QuantisationError, new_state, quantise, reference_step
-from hevo.codegen.harness import TARGETS, available, build_and_run, recorded_trace, reference_run
+from hevo.codegen.harness import TARGETS, build_and_run, recorded_trace, reference_run
 from hevo.ctrnn import Layout
 from hevo.pipeline import Resolver
 from hevo.preprogrammed import FollowWall, PushButton, Turn
@@ -22,14 +22,10 @@ from hevo.tree import load_tree
 
 ROOT = Path(__file__).resolve().parents[1]
 STEPS = 10_000
-IN_CI = os.environ.get("CI") == "true"
 
 
 def need(target):
-    if not available(target):
-        if IN_CI:
-            pytest.fail(f"the {target} toolchain is missing (.ci/run installs it)")
-        pytest.skip(f"no {target} toolchain")
+    require(target)
 
 
 def example_programs():

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from conftest import require
 from test_tree import TREE, write
 
 from hevo.cli import EXIT_DOES_NOT_FIT, main
-from hevo.codegen.harness import available
 from hevo.pipeline import evolve_tree
 from hevo.tree import load_tree
 
@@ -29,8 +29,8 @@ def run(*args):
     return CliRunner().invoke(main, [str(a) for a in args])
 
 
-@pytest.mark.skipif(not available("avr"), reason="no AVR toolchain")
 def test_export_writes_c_and_a_measured_footprint(trained, tmp_path):
+    require("avr")
     r = run("export", "--target", "epuck", trained, "--out", tmp_path, "--json")
     assert r.exit_code == 0, r.output
     rep = json.loads(r.output.strip().splitlines()[-1])
@@ -46,16 +46,16 @@ def test_export_writes_c_and_a_measured_footprint(trained, tmp_path):
     assert set(doc) == set(rep) and set(doc["nodes"][0]) == set(rep["nodes"][0])
 
 
-@pytest.mark.skipif(not available("cm4"), reason="no ARM toolchain")
 def test_export_for_the_epuck2(trained, tmp_path):
+    require("cm4")
     r = run("export", trained, "--robot", "epuck2", "--out", tmp_path, "--json")
     assert r.exit_code == 0, r.output
     rep = json.loads(r.output.strip().splitlines()[-1])
     assert rep["robot"] == "epuck2" and rep["ram_budget"] == 65536 and rep["cycles_per_step"] is None
 
 
-@pytest.mark.skipif(not available("avr"), reason="no AVR toolchain")
 def test_a_tree_over_the_budget_falls_back_to_off_board(trained, tmp_path):
+    require("avr")
     r = run("export", trained, "--out", tmp_path, "--ram-budget", 64, "--no-cycles")
     assert r.exit_code == EXIT_DOES_NOT_FIT, r.output
     assert "does not fit" in r.output and "RAM" in r.output and "budget 64 B" in r.output
@@ -75,8 +75,8 @@ def test_bad_export_inputs_are_clear_errors(tmp_path, trained):
         assert r.exit_code == 2 and msg in r.output and "Traceback" not in r.output
 
 
-@pytest.mark.skipif(not (available("avr") and available("cm4")), reason="no cross toolchains")
 def test_make_firmware_builds_every_target_from_an_export(trained, tmp_path):
+    require("avr", "cm4")
     import subprocess
 
     r = run("export", trained, "--out", tmp_path / "gen", "--no-cycles")
@@ -122,8 +122,8 @@ def _genes(rng, a, b, c):
     return rng.normal(0, 3, Layout(a, b, c).genome_length).clip(-10, 10)
 
 
-@pytest.mark.skipif(not available("avr"), reason="no AVR toolchain")
 def test_one_hidden_neuron_compiles_and_a_tree_too_big_for_16_bit_tables_falls_back(tmp_path):
+    require("avr")
     import numpy as np
 
     from hevo.codegen.emit import generate

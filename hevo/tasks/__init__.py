@@ -137,6 +137,11 @@ class MazeTask(Task):
         """Whether a cell off the sample's path ends it as a wrong path (else it is neutral ground)."""
         return True
 
+    @property
+    def wrong_exits_only(self) -> bool:
+        """Of the cells off the path, only the other paths' exits are wrong: JBotEvolver's forbidden squares."""
+        return self.opts.rules == "jbotevolver"
+
     def __init__(self, options: Options | None = None):
         super().__init__(options)
         self.configs = maze_configs(self.opts.mazes, mirror=self.mirror)
@@ -154,7 +159,7 @@ class MazeTask(Task):
         add_maze_sample(
             b, conf, rng, cfg=cfg, n_ir_rows=n_rows, off_path_is_wrong=self.off_path_is_wrong,
             approach=tuple(approach) if approach is not None else None,
-            wrong_exits_only=self.opts.rules == "jbotevolver",
+            wrong_exits_only=self.wrong_exits_only,
         )  # fmt: skip
 
     def fitness(self, out, batch, max_steps):
@@ -225,6 +230,10 @@ class FollowWall(MazeTask):
     @property
     def off_path_is_wrong(self) -> bool:
         return self.opts.side_openings == "wrong"
+
+    @property
+    def wrong_exits_only(self) -> bool:
+        return False  # `side_openings: wrong` asks for every alcove to be wrong, whatever the rules
 
 
 class ExitRoomOpts(Options):
