@@ -30,16 +30,21 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-# The embedded path end to end on a small default: evolve the hybrid T-maze controller (Fig. 6: an arbitrator
-# over three preprogrammed primitives) at a small scale, export it as fixed-point C with its footprint, build the
-# firmware targets, and check the C bit for bit against the Python reference on host, AVR and Cortex-M4.
-# The shipped, paper-scale result (examples/tmaze-hybrid/trained) stays untouched.
+# The main job on a small default: a small fresh evolution of the hybrid T-maze controller (Fig. 6: an
+# arbitrator over three preprogrammed primitives), then the shipped paper-scale one onto the robot's path:
+# exported as fixed-point C, checked bit for bit against the Python reference on host, AVR and Cortex-M4,
+# built into every firmware target, and driven off board against the virtual e-puck, one episode per light
+# configuration.  The shipped result (examples/tmaze-hybrid/trained) stays untouched.
+DEMO := runs/demo
 demo: $(STAMP) toolchains
-	$(BIN)/hevo evolve examples/tmaze-hybrid/tree.yaml --runs 2 --generations 15 --population 50 --samples 20 \
-		--results runs/demo/trained --work runs/demo/work
-	$(BIN)/hevo export --target epuck examples/tmaze-hybrid/tree.yaml --runs 2 --generations 15 --population 50 \
-		--samples 20 --results runs/demo/trained --out runs/demo/export --verify 10000
-	$(MAKE) -C firmware GEN=$(CURDIR)/runs/demo/export BUILD=$(CURDIR)/runs/demo/firmware
+	$(BIN)/hevo evolve examples/tmaze-hybrid/tree.yaml --runs 2 --generations 10 --population 40 --samples 10 \
+		--results $(DEMO)/trained --work $(DEMO)/work
+	$(BIN)/hevo export --target epuck examples/tmaze-hybrid/tree.yaml --out $(DEMO)/export --verify 2000
+	$(MAKE) -s -C firmware GEN=$(CURDIR)/$(DEMO)/export BUILD=$(CURDIR)/$(DEMO)/firmware
+	$(BIN)/python tools/demo_offboard.py examples/tmaze-hybrid/tree.yaml
+	@echo "to flash (docs/firmware.md): the controller $(DEMO)/export/hevo_tmaze_hybrid.c with firmware/; for the"
+	@echo "  e-puck2: make -C firmware GEN=$(CURDIR)/$(DEMO)/export EPUCK2_LIB=DIR epuck2 -> build/epuck2/build/hevo.elf"
+	@echo "  e-puck1: make -C firmware GEN=$(CURDIR)/$(DEMO)/export XC16=DIR EPUCK1_LIB=DIR epuck1 -> build/firmware-epuck1.hex"
 
 # Export the shipped hybrid T-maze controller and build every firmware target from it.
 firmware: $(STAMP) toolchains

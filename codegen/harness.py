@@ -147,7 +147,7 @@ def worst_output_error(prog, fp: FixedProgram, steps: int = 2000, jbot: bool = T
     from hevo.program import Controller
 
     ctrl, st = Controller(prog, jbot_compat=jbot), new_state(fp)
-    errs, same = [], 0
+    errs, agree, same = [], [], 0
     stream = input_stream(1, steps)
     x, rng = next(stream)
     for t in range(steps):
@@ -155,9 +155,12 @@ def worst_output_error(prog, fp: FixedProgram, steps: int = 2000, jbot: bool = T
         lft, rgt, _, row = reference_step(fp, st, x, jbot)
         errs.append(max(abs(w[0] - lft / 4096.0), abs(w[1] - rgt / 4096.0)))
         same += fp.names[row] == leaf
+        if fp.names[row] == leaf:
+            agree.append(errs[-1])
         if t + 1 < steps:
             x, rng = stream.send(rng)
-    return {"steps": steps, "worst": float(max(errs)), "median": float(np.median(errs)), "same_primitive": same / steps}
+    return {"steps": steps, "worst": float(max(errs)), "worst_same_primitive": float(max(agree, default=0.0)),
+            "median": float(np.median(errs)), "same_primitive": same / steps}  # fmt: skip
 
 
 def _parse(text: str) -> Run:

@@ -349,8 +349,10 @@ def export(
         data["verified"] = _verify(fp, prog, task, out_dir, prefix, verify, jbot_c)
         data["fixed_vs_float"] = worst_output_error(res.program(), fp, min(verify, 2000))
         e = data["fixed_vs_float"]
-        console.print(f"fixed vs float over {e['steps']} cycles: worst wheel-command error {e['worst']:.4f}, median "
-                      f"{e['median']:.5f}, same primitive active {100 * e['same_primitive']:.1f} %")  # fmt: skip
+        console.print(f"fixed vs float over {e['steps']} cycles: the same primitive active in "
+                      f"{100 * e['same_primitive']:.1f} % of them, wheel-command error there at most "
+                      f"{e['worst_same_primitive']:.4f} (median {e['median']:.5f}); where an arbitrator's choice "
+                      f"differs (a near tie rounded the other way) the commands differ by up to {e['worst']:.4f}")  # fmt: skip
     (out_dir / "footprint.json").write_text(json.dumps(data, indent=1) + "\n")
     if not report.fits:
         offboard = {"tree": str(Path(tree_file).resolve()), "robot": robot, "protocol": "epuck1-binary"
@@ -386,8 +388,13 @@ def export(
 @click.option("--delay-ms", type=float, default=0.0, help="fault: delay every reply")
 @click.option("--corrupt-every", type=int, help="fault: corrupt every K-th reply")
 @click.option("--baud", type=int, default=115200, help="serial line timing of the replies (0: none)")
-def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every, baud) -> None:
-    """A virtual e-puck (pymunk) on a pseudo-terminal, answering the e-puck1 protocols (ASCII and binary).
+@click.option("--rules", type=click.Choice(["jbotevolver", "hevo-0.1"]), default="jbotevolver", show_default=True,
+              help="the task's rules: match the tree's (docs/simulator.md)")  # fmt: skip
+@click.option("--outcome", "outcome_file", type=click.Path(dir_okay=False),
+              help="write the outcome here as JSON when the episode ends (hevo offboard --until-outcome)")  # fmt: skip
+def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every, baud, rules, outcome_file) -> None:
+    """A virtual e-puck (pymunk) on a pseudo-terminal, answering the e-puck1 protocols (ASCII and binary) and the
+    e-puck2's.
 
     Prints the terminal's path, serves until the runner disconnects, then prints the outcome as JSON.
     """
@@ -400,7 +407,8 @@ def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every, baud)
         _fail(f"--env {task}: expected one of {', '.join(sorted(t for t in TASKS if TASKS[t].in_pymunk))}")
     if baud < 0:
         _fail(f"--baud {baud}: expected a baud rate, or 0 for no line timing")
-    srv = Server(VirtualEpuck.for_task(task, seed, config), "auto", drop_after, delay_ms, corrupt_every, baud)
+    robot = VirtualEpuck.for_task(task, seed, config, rules)
+    srv = Server(robot, "auto", drop_after, delay_ms, corrupt_every, baud, Path(outcome_file) if outcome_file else None)
     click.echo(srv.path, nl=True)
     sys.stdout.flush()
     try:
@@ -520,7 +528,9 @@ def _offboard_config(path: str) -> dict:
 @click.option("--log", "log_file", type=click.Path(dir_okay=False), help="one JSON line per cycle (docs/offboard.md)")
 @click.option("--near-key", is_flag=True, help="Enter toggles the near-robot input (no teammate sensor)")
 @click.option("--baud", type=int, default=115200, show_default=True, help="serial line speed")
-def offboard(tree_file, port, protocol, duration, period, log_file, near_key, baud) -> None:
+@click.option("--until-outcome", "until", type=click.Path(dir_okay=False),
+              help="end when this file appears: the virtual e-puck's --outcome, written at episode end")  # fmt: skip
+def offboard(tree_file, port, protocol, duration, period, log_file, near_key, baud, until) -> None:
     """Drive an e-puck over its serial link with a trained tree, off board.
 
     The motors stop on every exit: the end of --duration, an error, a lost link, Ctrl-C, SIGTERM or SIGHUP.
@@ -528,7 +538,7 @@ def offboard(tree_file, port, protocol, duration, period, log_file, near_key, ba
     stopped it.
     """
     from hevo.pipeline import Resolver
-    from hevo.robot.offboard import LinkLost, NearKey, Stopped, run
+    from hevo.robot.offboard import LinkLost, NearKey, Stopped, outcome_file, run
     from hevo.robot.protocol import PROTOCOLS, Link, ProtocolError
     from hevo.tree import load_tree
 
@@ -557,7 +567,8 @@ def offboard(tree_file, port, protocol, duration, period, log_file, near_key, ba
 
     try:
         summary = run(prog, connect, duration_s=duration, period_s=period, log=Path(log_file) if log_file else None,
-                      near=NearKey() if near_key else (lambda: False), jbot_compat=_jbot_compat(tree))  # fmt: skip
+                      near=NearKey() if near_key else (lambda: False), jbot_compat=_jbot_compat(tree),
+                      ended=outcome_file(Path(until)) if until else (lambda: None))  # fmt: skip
     except (ProtocolError, OSError) as exc:
         _fail(str(exc))
     except LinkLost as exc:
@@ -566,9 +577,10 @@ def offboard(tree_file, port, protocol, duration, period, log_file, near_key, ba
     except Stopped as exc:
         console.print(f"{exc}: motors stopped")
         sys.exit(128 + exc.signum)
+    end = f"; the episode ended: {summary.ended}" if summary.ended else ""
     console.print(
         f"{summary.cycles} cycles, {summary.overruns} overruns, {summary.reconnects} reconnects, p99 period jitter "
-        f"{summary.period_ms_p99_jitter:.2f} ms; motors stopped"
+        f"{summary.period_ms_p99_jitter:.2f} ms; motors stopped{end}"
     )
     if summary.reconnects:
         console.print(f"[bold red]error:[/] the link failed and was reopened {summary.reconnects} times: the robot "

@@ -77,6 +77,7 @@ class Summary:
     overruns: int
     reconnects: int
     period_ms_p99_jitter: float
+    ended: str | None = None  # what ended the episode before --duration did (the virtual e-puck's outcome)
 
 
 class NearKey:
@@ -105,12 +106,15 @@ def run(
     log: Path | None = None,
     near: Callable[[], bool] = lambda: False,
     jbot_compat: bool = True,
+    ended: Callable[[], str | None] = lambda: None,
 ) -> Summary:
+    """`ended` is asked every cycle whether the episode is over (the virtual e-puck's outcome file): when it
+    says how, the run stops there, motors off, as a clean end."""
     with stop_on_signals():
-        return _run(program, connect, duration_s, period_s, log, near, jbot_compat)
+        return _run(program, connect, duration_s, period_s, log, near, jbot_compat, ended)
 
 
-def _run(program, connect, duration_s, period_s, log, near, jbot_compat) -> Summary:
+def _run(program, connect, duration_s, period_s, log, near, jbot_compat, ended) -> Summary:
     ctrl = Controller(program, jbot_compat=jbot_compat)
     inv = ir_inverse()
     flashes = (FlashDetector(), FlashDetector())
@@ -128,8 +132,9 @@ def _run(program, connect, duration_s, period_s, log, near, jbot_compat) -> Summ
     next_t = t_start
     last = None
     lost: ProtocolError | None = None  # the link's failure that no reconnection has mended yet
+    how = None
     try:
-        while time.monotonic() - t_start < duration_s:
+        while time.monotonic() - t_start < duration_s and (how := ended()) is None:
             try:
                 t_link = time.monotonic()
                 r = link.cycle(*speeds)
@@ -179,7 +184,19 @@ def _run(program, connect, duration_s, period_s, log, near, jbot_compat) -> Summ
     if lost is not None:
         raise LinkLost(f"link lost ({lost}) and not back when the run ended after {duration_s:g} s")
     jitter = float(np.percentile(np.abs(np.array(periods) - period_s) * 1000, 99)) if periods else 0.0
-    return Summary(cycles, overruns, reconnects, round(jitter, 3))
+    return Summary(cycles, overruns, reconnects, round(jitter, 3), how)
+
+
+def outcome_file(path: Path) -> Callable[[], str | None]:
+    """`ended` for `run`: the status in the virtual e-puck's outcome file, once it has written it."""
+
+    def ended() -> str | None:
+        try:
+            return str(json.loads(path.read_text())["status"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
+
+    return ended
 
 
 def _reconnect(connect: Callable[[], Link], link: Link, attempt: int, why: Exception) -> Link:

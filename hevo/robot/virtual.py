@@ -16,13 +16,15 @@ Bluetooth link), so a runner meets the robot's timing, not a pseudo-terminal's.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import select
 import time
 import tty
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pymunk
@@ -98,8 +100,8 @@ class VirtualEpuck:
         self.trail: deque[tuple[float, float]] = deque(maxlen=params.teammate_lag + 1)
 
     @classmethod
-    def for_task(cls, task: str, seed: int = 0, config: int = 0) -> VirtualEpuck:
-        t = TASKS[task]()
+    def for_task(cls, task: str, seed: int = 0, config: int = 0, rules: str = "jbotevolver") -> VirtualEpuck:
+        t = TASKS[task](TASKS[task].Opts(rules=rules))
         return cls(t.samples([keyed(seed, 7, config)], [config % t.n_configs]), 0, t.sim_params(), seed)
 
     # ---- physics
@@ -265,8 +267,9 @@ class Server:
     """The firmware's side of the serial line, on the master end of a pseudo-terminal."""
 
     def __init__(self, robot: VirtualEpuck, protocol: str, drop_after: int | None = None, delay_ms: float = 0,
-                 corrupt_every: int | None = None, baud: int | None = 115200):  # fmt: skip
+                 corrupt_every: int | None = None, baud: int | None = 115200, outcome: Path | None = None):  # fmt: skip
         self.robot, self.protocol = robot, protocol
+        self.outcome = outcome  # written (atomically) when the episode ends: how a runner learns that it did
         self.drop_after, self.delay, self.corrupt_every = drop_after, delay_ms / 1000, corrupt_every
         self.byte_s = 10 / baud if baud else 0.0  # start bit, 8 data bits, stop bit
         self.master, self.slave = os.openpty()
@@ -312,6 +315,10 @@ class Server:
             buf += chunk
             self.received += len(chunk)
             buf = self._handle(buf)
+            if self.outcome is not None and self.robot.out.status != "running" and not self.outcome.exists():
+                tmp = self.outcome.with_name(f".{self.outcome.name}.tmp")
+                tmp.write_text(json.dumps(asdict(self.robot.out)) + "\n")
+                tmp.replace(self.outcome)
             if self.drop_after is not None and self.robot.out.cycles >= self.drop_after:
                 self.robot.speeds = (0, 0)
                 self.robot.out.events.append(f"link dropped after {self.robot.out.cycles} cycles; motors stopped")
