@@ -352,7 +352,7 @@ def export(
         console.print(f"fixed vs float over {e['steps']} cycles: the same primitive active in "
                       f"{100 * e['same_primitive']:.1f} % of them, wheel-command error there at most "
                       f"{e['worst_same_primitive']:.4f} (median {e['median']:.5f}); where an arbitrator's choice "
-                      f"differs (a near tie rounded the other way) the commands differ by up to {e['worst']:.4f}")  # fmt: skip
+                      f"differs (a near tie rounded the other way) they differ by up to {e['worst']:.4f}")  # fmt: skip
     (out_dir / "footprint.json").write_text(json.dumps(data, indent=1) + "\n")
     if not report.fits:
         offboard = {"tree": str(Path(tree_file).resolve()), "robot": robot, "protocol": "epuck1-binary"
