@@ -162,3 +162,21 @@ def test_the_found_teammate_trails_the_robot_when_only_speeds_arrive():
     assert robot.near_seen
     moved = float(((robot.teammate - start) ** 2).sum() ** 0.5)
     assert moved > 0.02, "the teammate followed the robot's trail"
+
+
+def test_offboard_ends_when_the_virtual_epuck_reports_the_episodes_end(tmp_path):
+    """virtual-epuck --outcome writes the episode's outcome as it ends; offboard --until-outcome stops there,
+    motors off, long before --duration."""
+    done = tmp_path / "outcome.json"
+    p, path = virtual("--env", "solve-maze", "--config", "2", "--rules", "hevo-0.1", "--outcome", str(done))
+    t0 = time.monotonic()
+    r = offboard(path, "--until-outcome", str(done), duration=120)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert time.monotonic() - t0 < 60
+    ended = json.loads(done.read_text())
+    assert ended["status"] in ("solved", "wrong-way", "collided")
+    said = " ".join((r.stdout + r.stderr).split())
+    assert f"the episode ended: {ended['status']}" in said
+    o = outcome(p)
+    assert o["speeds"] == [0, 0] and o["status"] == ended["status"]
+    assert int(said.split(" cycles")[0].split()[-1]) - ended["cycles"] in (0, 1)
