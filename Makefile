@@ -10,8 +10,8 @@ STAMP := $(VENV)/.installed
 
 # The embedded half's compilers and simulators, from Debian: installed when missing (as root), else the exact
 # command to run.  `make demo` and `make test` depend on them.
-TOOLS := gcc avr-gcc simavr arm-none-eabi-gcc qemu-system-arm
-APT := gcc make gcc-avr avr-libc simavr gcc-arm-none-eabi qemu-system-arm
+TOOLS := gcc avr-gcc simavr arm-none-eabi-gcc qemu-system-arm chromium chromedriver
+APT := gcc make gcc-avr avr-libc simavr gcc-arm-none-eabi qemu-system-arm chromium chromium-driver
 toolchains:
 	@missing=""; for t in $(TOOLS); do command -v $$t >/dev/null 2>&1 || missing="$$missing $$t"; done; \
 	if [ -n "$$missing" ]; then \

@@ -41,7 +41,7 @@ def _threads(n: int | None) -> None:
         numba.set_num_threads(n)
 
 
-@click.group()
+@click.group(context_settings={"show_default": True, "max_content_width": 100})
 @click.version_option(package_name="hevo")
 def main() -> None:
     """Evolve hierarchical e-puck controllers (Duarte, Oliveira & Christensen 2015)."""
@@ -121,6 +121,12 @@ def evolve(
             raise ConfigError("--out is for a node file; a tree names its directories (`results:`, `work:`)")
         if not tree_file and (start or only or results or work):
             raise ConfigError(f"{config}: --from, --only, --results and --work need a tree file (with `nodes:`)")
+        if tree_file and not results:  # a run with overrides never writes the tree's own (shipped) results
+            from hevo.pipeline import overridden_results
+            from hevo.tree import load_tree
+
+            where = overridden_results(load_tree(config), **over)
+            results = str(where) if where is not None else None
     except ConfigError as exc:
         _fail(str(exc))
     if cluster:
@@ -177,19 +183,51 @@ def _evolve_on_cluster(config, tree_file, over, start, only, results, work, out,
                 cluster.close()
 
 
-def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, results, work) -> None:
+def scale_options(f):
+    """--results and the evolution overrides, the same on every command that reads a tree's results: a tree
+    evolved with overrides is found again by giving the same overrides (or its --results)."""
+    opts = [
+        click.option(
+            "--results",
+            type=click.Path(file_okay=False),
+            help="tree file: selected results here [default: the tree's; with overrides, trained-OVERRIDES beside it]",
+        ),  # fmt: skip
+        click.option("--runs", type=int, help="override: evolutionary runs per node"),
+        click.option("--generations", type=int, help="override: generations per run"),
+        click.option("--population", type=int, help="override: genomes per generation"),
+        click.option("--samples", type=int, help="override: samples per genome and generation"),
+        click.option("--seed", type=int, help="override: master seed"),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
+def load_scaled_tree(tree_file: str, results: str | None = None, work: str | None = None, **over: int | None):
+    """A tree with the overrides applied and its results directory: --results, else the overrides' own
+    (pipeline.overridden_results), else the tree's."""
     from dataclasses import replace
 
-    from hevo.pipeline import Resolver, evolve_tree, with_overrides
+    from hevo.pipeline import overridden_results, with_overrides
     from hevo.tree import load_tree
+
+    tree = with_overrides(load_tree(tree_file), **over)
+    where = Path(results) if results else overridden_results(tree, **over)
+    if where is not None:
+        tree = replace(tree, results_dir=where)
+    if work:
+        tree = replace(tree, work_dir=Path(work))
+    return tree
+
+
+def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, results, work) -> None:
+    from hevo.pipeline import Resolver, evolve_tree
 
     t_start = time.perf_counter()
     try:
-        tree = with_overrides(load_tree(config), **over)
+        tree = load_scaled_tree(config, results, work, **over)
         if results:
-            tree = replace(tree, results_dir=Path(results))
-        if work:
-            tree = replace(tree, work_dir=Path(work))
+            console.print(f"selected results in {tree.results_dir}")
         with Progress(*_progress_columns(), console=console, transient=False) as bar:
 
             def announce(name: str, msg: str) -> None:
@@ -280,17 +318,12 @@ RAM_BUDGET = {"epuck1": 2048, "epuck2": 65536}  # bytes the controller may use b
 @click.option("--out", type=click.Path(file_okay=False), help="output directory (default export/TREE)")
 @click.option("--ram-budget", type=int, help="controller RAM budget in bytes (default 2048 on the e-puck1)")
 @click.option("--no-cycles", is_flag=True, help="skip counting cycles per step under simavr")
-@click.option("--results", type=click.Path(file_okay=False), help="selected results here (default: the tree's)")
 @click.option("--verify", type=int, metavar="STEPS", help="check the C bit for bit on host, AVR and Cortex-M4")
-@click.option("--runs", type=int, help="the overrides the tree was evolved with (hevo evolve --runs ...)")
-@click.option("--generations", type=int)
-@click.option("--population", type=int)
-@click.option("--samples", type=int)
-@click.option("--seed", type=int)
 @click.option("--json", "as_json", is_flag=True, help="print the footprint report as one JSON object")
+@scale_options
 def export(
-    tree_file, target, robot, out, ram_budget, no_cycles, results, verify, runs, generations, population, samples,
-    seed, as_json,
+    tree_file, target, robot, out, ram_budget, no_cycles, verify, as_json, results, runs, generations, population,
+    samples, seed,
 ) -> None:  # fmt: skip
     """Generate fixed-point C for a trained tree and measure its footprint with the cross compilers.
 
@@ -301,7 +334,6 @@ def export(
     from hevo.codegen.footprint import measure
     from hevo.codegen.harness import HarnessError
     from hevo.pipeline import Resolver
-    from hevo.tree import load_tree
 
     if target != "epuck":
         _fail(f"--target {target}: expected epuck")
@@ -313,14 +345,8 @@ def export(
     if verify is not None and not 1 <= verify <= 1_000_000:
         _fail(f"--verify {verify}: expected a number of control cycles from 1 to 1000000")
     try:
-        from hevo.pipeline import with_overrides
-
         over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
-        tree = with_overrides(load_tree(tree_file), **over)
-        if results:
-            from dataclasses import replace
-
-            tree = replace(tree, results_dir=Path(results))
+        tree = load_scaled_tree(tree_file, results, **over)
         res = Resolver(tree)
         not_done = [f"{s.name} ({s.state})" for s in (res.status(n) for n in tree.order()) if s.state != "done"]
         if not_done:
@@ -355,8 +381,11 @@ def export(
                       f"differs (a near tie rounded the other way) they differ by up to {e['worst']:.4f}")  # fmt: skip
     (out_dir / "footprint.json").write_text(json.dumps(data, indent=1) + "\n")
     if not report.fits:
-        offboard = {"tree": str(Path(tree_file).resolve()), "robot": robot, "protocol": "epuck1-binary"
-                    if robot == "epuck1" else "epuck2", "why": report.over}  # fmt: skip
+        offboard = {
+            "tree": str(Path(tree_file).resolve()), "results": str(tree.results_dir.resolve()),
+            "overrides": {k: v for k, v in over.items() if v is not None}, "robot": robot,
+            "protocol": "epuck1-binary" if robot == "epuck1" else "epuck2", "why": report.over,
+        }  # fmt: skip
         (out_dir / "offboard.json").write_text(json.dumps(offboard, indent=1) + "\n")
     if as_json:
         click.echo(json.dumps(data))
@@ -382,7 +411,7 @@ def export(
 
 @main.command("virtual-epuck")
 @click.option("--env", "task", default="solve-maze", help="the task whose arena the robot is in")
-@click.option("--seed", type=int, default=0)
+@click.option("--seed", type=int, default=0, help="draws the arena, the start and the sensor noise")
 @click.option("--config", type=int, default=0, help="the environment configuration (a light combination, ...)")
 @click.option("--drop-after", type=int, help="fault: drop the link after N control cycles")
 @click.option("--delay-ms", type=float, default=0.0, help="fault: delay every reply")
@@ -421,20 +450,20 @@ def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every, baud,
 @main.command("transfer-check")
 @click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
 @click.option("--samples", type=int, default=10, help="samples per environment configuration")
-@click.option("--json", "as_json", is_flag=True)
-def transfer_check_cmd(tree_file, samples, as_json) -> None:
+@click.option("--json", "as_json", is_flag=True, help="print the solve rates as one JSON object")
+@click.option("--results", type=click.Path(file_okay=False), help="selected results here [default: the tree's]")
+def transfer_check_cmd(tree_file, samples, as_json, results) -> None:
     """Post-evaluate a trained tree in pymunk and in the batched simulator over the same samples."""
     from dataclasses import asdict
 
     from hevo.evaluate import Subject
     from hevo.pipeline import Resolver
     from hevo.robot.transfer import transfer_check
-    from hevo.tree import load_tree
 
     if samples < 1:
         _fail("--samples must be at least 1")
     try:
-        tree = load_tree(tree_file)
+        tree = load_scaled_tree(tree_file, results)
         spec = tree.nodes[tree.root]
         if not hasattr(spec, "task"):
             raise ConfigError(f"{tree_file}: the root {tree.root!r} has no task to post-evaluate")
@@ -504,7 +533,7 @@ MAX_DURATION_S = 7 * 24 * 3600
 
 
 def _jbot_compat(tree) -> bool:
-    """Whether the tree's CTRNNs were evolved with JBotEvolver's output accumulator (REFERENCE.md §3)."""
+    """Whether the tree's CTRNNs were evolved with JBotEvolver's output accumulator (docs/controller.md)."""
     return all(getattr(spec, "ctrnn", None) is None or spec.ctrnn.jbot_compat for spec in tree.nodes.values())
 
 
@@ -530,7 +559,11 @@ def _offboard_config(path: str) -> dict:
 @click.option("--baud", type=int, default=115200, show_default=True, help="serial line speed")
 @click.option("--until-outcome", "until", type=click.Path(dir_okay=False),
               help="end when this file appears: the virtual e-puck's --outcome, written at episode end")  # fmt: skip
-def offboard(tree_file, port, protocol, duration, period, log_file, near_key, baud, until) -> None:
+@scale_options
+def offboard(
+    tree_file, port, protocol, duration, period, log_file, near_key, baud, until, results, runs, generations,
+    population, samples, seed,
+) -> None:  # fmt: skip
     """Drive an e-puck over its serial link with a trained tree, off board.
 
     The motors stop on every exit: the end of --duration, an error, a lost link, Ctrl-C, SIGTERM or SIGHUP.
@@ -540,7 +573,6 @@ def offboard(tree_file, port, protocol, duration, period, log_file, near_key, ba
     from hevo.pipeline import Resolver
     from hevo.robot.offboard import LinkLost, NearKey, Stopped, outcome_file, run
     from hevo.robot.protocol import PROTOCOLS, Link, ProtocolError
-    from hevo.tree import load_tree
 
     if not (math.isfinite(duration) and 0 < duration <= MAX_DURATION_S):
         _fail(f"--duration {duration}: expected seconds in (0, {MAX_DURATION_S}]")
@@ -549,11 +581,16 @@ def offboard(tree_file, port, protocol, duration, period, log_file, near_key, ba
     if baud < 1:
         _fail(f"--baud {baud}: expected a positive baud rate")
     try:
+        original = tree_file
         if tree_file.endswith(".json"):
             cfg = _offboard_config(tree_file)
             protocol = protocol or cfg.get("protocol")
             tree_file = cfg["tree"]
-        tree = load_tree(tree_file)
+            results = results or cfg.get("results")
+        over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
+        if tree_file != original and isinstance(cfg.get("overrides"), dict):  # the overrides export was given
+            over = {k: over[k] if over[k] is not None else cfg["overrides"].get(k) for k in over}
+        tree = load_scaled_tree(tree_file, results, **over)
         prog = Resolver(tree).program()
         _robot_can_feed(prog, tree_file)
     except ConfigError as exc:
@@ -589,11 +626,66 @@ def offboard(tree_file, port, protocol, duration, period, log_file, near_key, ba
 
 
 @main.command()
+@click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
+@click.option("--node", help="the evolved node to watch [default: the root]")
+@click.option("--task", help="run the node on this task instead of its own (with the rules it was evolved with)")
+@click.option("--config", type=int, default=0, help="the environment configuration (a light combination, ...)")
+@click.option("--sample", type=int, default=0, help="which sample of that configuration")
+@click.option("--out", default="episode.html", type=click.Path(dir_okay=False), help="the page to write")
+@scale_options
+def watch(tree_file, node, task, config, sample, out, results, runs, generations, population, samples, seed) -> None:
+    """One episode of a trained tree as a self-contained HTML page: the arena, the robot and its path, its IR
+    sensors, which primitive is active at each step; play, pause, scrub (docs/watch.md)."""
+    import numpy as np
+
+    from hevo.config import NodeConfig
+    from hevo.evaluate import Subject
+    from hevo.pipeline import Resolver, read_result
+    from hevo.program import compile_program
+    from hevo.tasks import TASKS
+    from hevo.watch import episode, write_page
+
+    over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
+    try:
+        tree = load_scaled_tree(tree_file, results, **over)
+        name = node or tree.root
+        spec = tree.nodes.get(name)
+        if not isinstance(spec, NodeConfig):
+            evolved = [n for n, s in tree.nodes.items() if isinstance(s, NodeConfig)]
+            raise ConfigError(f"--node {name}: expected an evolved node of {tree_file} ({', '.join(evolved)})")
+        res = Resolver(tree)
+        if res.status(name).state != "done":
+            raise ConfigError(f"{tree_file}: {name} has no current result; run hevo evolve first")
+        if task is not None:
+            if task not in TASKS:
+                raise ConfigError(f"--task {task}: expected one of {', '.join(sorted(TASKS))}")
+            own = spec.make_task().opts
+            spec = spec.model_copy(
+                update={"task": task, "task_options": {"rules": own.rules, "end_on_collision": own.end_on_collision}}
+            )
+        subject = Subject(spec, spec.make_task(), compile_program(res.node(name, evolving=True)))
+        if config not in subject.task.posteval_configs:
+            raise ConfigError(f"--config {config}: {spec.task} has the configurations {subject.task.posteval_configs}")
+        if sample < 0:
+            raise ConfigError(f"--sample {sample}: expected 0 or more")
+        genome = np.asarray(read_result(tree, name)["genome"], dtype=np.float64)
+        data = episode(subject, genome, config, sample, spec.max_steps)
+        write_page(data, Path(out))
+    except ConfigError as exc:
+        _fail(str(exc))
+    except OSError as exc:
+        _fail(f"cannot write {out}: {exc.strerror}")
+    console.print(f"{data['title']}: {data['outcome']}; wrote {out}")
+
+
+@main.command()
 @click.argument("log_file", metavar="LOG.jsonl", type=click.Path(dir_okay=False))
 @click.argument("tree_file", metavar="[TREE.yaml]", required=False, type=click.Path(dir_okay=False))
 @click.option("--plot", "plot_file", type=click.Path(dir_okay=False), help="draw the run into this PNG")
+@click.option("--html", "html_file", type=click.Path(dir_okay=False),
+              help="the run as a self-contained page to play back in a browser (docs/watch.md)")  # fmt: skip
 @click.option("--json", "as_json", is_flag=True, help="print the summary (and replay) as one JSON object")
-def replay(log_file, tree_file, plot_file, as_json) -> None:
+def replay(log_file, tree_file, plot_file, html_file, as_json) -> None:
     """Summarise an off-board log; with TREE.yaml, re-step the tree on its inputs and check every cycle."""
     from dataclasses import asdict
 
@@ -612,8 +704,14 @@ def replay(log_file, tree_file, plot_file, as_json) -> None:
             result["replay"] = asdict(replay(prog, rows, _jbot_compat(tree)))
         if plot_file:
             plot(rows, Path(plot_file), title=f"{log_file}: {summary.cycles} cycles")
+        if html_file:
+            from hevo.watch import log_data, write_page
+
+            write_page(log_data(rows, f"{log_file}: {summary.cycles} cycles off board"), Path(html_file))
     except ConfigError as exc:
         _fail(str(exc))
+    except OSError as exc:
+        _fail(f"cannot write {exc.filename}: {exc.strerror}")
     if as_json:
         click.echo(json.dumps(result))
     else:
@@ -623,8 +721,9 @@ def replay(log_file, tree_file, plot_file, as_json) -> None:
         )
         for path, share in summary.active_share.items():
             console.print(f"  {100 * share:5.1f} %  {escape(path)}")
-        if plot_file:
-            console.print(f"wrote {plot_file}")
+        for written in (plot_file, html_file):
+            if written:
+                console.print(f"wrote {written}")
     if tree_file:
         rp = result["replay"]
         if not as_json:
@@ -643,15 +742,16 @@ def replay(log_file, tree_file, plot_file, as_json) -> None:
 @main.command()
 @click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="print the status as one JSON object")
-def status(tree_file, as_json) -> None:
+@scale_options
+def status(tree_file, as_json, results, runs, generations, population, samples, seed) -> None:
     """Show each node of a tree: done / running / stale / missing, and its best solve rate."""
     from dataclasses import asdict
 
     from hevo.pipeline import Resolver
-    from hevo.tree import load_tree
 
+    over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
     try:
-        tree = load_tree(tree_file)
+        tree = load_scaled_tree(tree_file, results, **over)
         res = Resolver(tree)
         rows = [res.status(n) for n in tree.order()]
     except ConfigError as exc:
@@ -659,10 +759,14 @@ def status(tree_file, as_json) -> None:
     if as_json:
         click.echo(json.dumps({"tree": tree.name, "root": tree.root, "nodes": [asdict(r) for r in rows]}))
         return
-    table = Table(title=f"{tree.name} ({tree_file}), children before parents")
+    table = Table(title=f"{tree.name}: {tree.results_dir}, children first")
     _name_column(table, tree.nodes)
-    for col in ("kind", "state", "detail", "best solved", "mean solved"):
-        table.add_column(col)
+    table.add_column("kind", no_wrap=True)
+    table.add_column("state", no_wrap=True)
+    table.add_column("detail")
+    table.add_column("best", justify="right", no_wrap=True)
+    table.add_column("mean", justify="right", no_wrap=True)
+    short = {"evolved-primitive": "primitive", "evolved-arbitrator": "arbitrator"}
     colour = {"done": "green", "running": "cyan", "stale": "yellow", "missing": "red"}
 
     def pct(v: float | None) -> str:
@@ -670,7 +774,7 @@ def status(tree_file, as_json) -> None:
 
     for r in rows:
         table.add_row(
-            r.name, r.kind, f"[{colour[r.state]}]{r.state}[/]", r.detail, pct(r.best_solve_rate),
+            r.name, short.get(r.kind, r.kind), f"[{colour[r.state]}]{r.state}[/]", r.detail, pct(r.best_solve_rate),
             pct(r.mean_solve_rate),
         )  # fmt: skip
     Console().print(table)

@@ -30,7 +30,7 @@ class _Strict(BaseModel):
 
 
 class Evolution(_Strict):
-    """The paper's EA (REFERENCE.md §4)."""
+    """The paper's EA (docs/controller.md)."""
 
     generations: int = Field(100, ge=1)
     runs: int = Field(10, ge=1)

@@ -1,4 +1,4 @@
-"""The CTRNN of the paper and its genome codec, as JBotEvolver ran them (REFERENCE.md §3).
+"""The CTRNN of the paper and its genome codec, as JBotEvolver ran them (docs/controller.md).
 
 Inputs feed a fully recurrent hidden layer (self-connections included); the hidden layer feeds the outputs.
 Gene order: Win (i*A+j), Whh (i*B+j), hidden biases, taus, Who (i*B+j), output biases.

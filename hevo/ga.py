@@ -1,4 +1,4 @@
-"""The generational EA as the paper's code ran it (REFERENCE.md §4).
+"""The generational EA as the paper's code ran it (docs/controller.md).
 
 Elitism (the best `elites` copied unchanged), the remaining slots filled round-robin with mutants of the
 elites, gene-wise Gaussian mutation with probability p, mutated genes clamped to [-10, 10]; no crossover.

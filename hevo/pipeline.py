@@ -216,6 +216,16 @@ def with_overrides(tree: Tree, **over: int | None) -> Tree:
     return Tree(tree.path, tree.name, tree.root, nodes, tree.results_dir, tree.work_dir, tree.references)
 
 
+def overridden_results(tree: Tree, **over: int | None) -> Path | None:
+    """Where a run with these overrides keeps its selected results when no --results is given: a directory of
+    its own beside the tree's, named by the overrides, so that a small run never replaces the shipped results.
+    None when there are no overrides."""
+    ev = sorted((k, v) for k, v in over.items() if v is not None)
+    if not ev:
+        return None
+    return tree.results_dir.parent / ("trained-" + "-".join(f"{k}{v}" for k, v in ev))
+
+
 Announce = Callable[[str, str], None]  # node, message
 
 

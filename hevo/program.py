@@ -13,7 +13,7 @@ their own state.  Per-episode state is a float array (CTRNN rate, y, z, o) and a
 row of the locking behaviour holding control or -1; one slot per arbitrator = its active child; two per
 preprogrammed behaviour = segment and step within it).
 
-Semantics, defined here once (REFERENCE.md §3, paper §3 and §6):
+Semantics, defined here once (docs/controller.md, paper §3 and §6):
 
 - An arbitrator picks the child whose output was highest at the *previous* step (first maximum on ties; all
   outputs are 0 after a reset, so the first child starts), then steps its own CTRNN on this step's inputs.

@@ -12,7 +12,10 @@ from hevo.sim.kernel import Outcomes, SimParams, ctrnn_program, simulate
 from hevo.sim.world import MAX_PHASES, REGION_NEUTRAL, SampleBuilder
 
 # What `make toolchains` installs; `make test` sets HEVO_REQUIRE_TOOLCHAINS, so a missing one fails the C checks
-APT = "apt-get install -y --no-install-recommends gcc make gcc-avr avr-libc simavr gcc-arm-none-eabi qemu-system-arm"
+APT = (
+    "apt-get install -y --no-install-recommends gcc make gcc-avr avr-libc simavr gcc-arm-none-eabi qemu-system-arm "
+    "chromium chromium-driver"
+)
 
 
 def require(*targets: str) -> None:
@@ -23,6 +26,21 @@ def require(*targets: str) -> None:
     missing = [t for t in targets if not available(t)]
     if missing:
         msg = f"no {', '.join(missing)} toolchain; install with: {APT}"
+        if os.environ.get("HEVO_REQUIRE_TOOLCHAINS"):
+            pytest.fail(msg)
+        pytest.skip(msg)
+
+
+def require_browser() -> None:
+    """The browser tests need Debian's chromium and chromedriver and selenium; `make toolchains` installs them."""
+    import importlib.util
+    import shutil
+
+    missing = [t for t in ("chromium", "chromedriver") if not shutil.which(t)]
+    if importlib.util.find_spec("selenium") is None:
+        missing.append("selenium (pip, the dev extra)")
+    if missing:
+        msg = f"no {', '.join(missing)}; install with: {APT}"
         if os.environ.get("HEVO_REQUIRE_TOOLCHAINS"):
             pytest.fail(msg)
         pytest.skip(msg)

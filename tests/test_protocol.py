@@ -1,4 +1,4 @@
-"""The e-puck serial protocols against the byte strings of REFERENCE.md §6, and a link over a real
+"""The e-puck serial protocols against the byte strings of docs/offboard.md, and a link over a real
 pseudo-terminal: banner flushed, replies checked, a silent robot is a clear error."""
 
 import os

@@ -57,7 +57,7 @@ def test_collision_pushes_out_and_flags():
 
 
 def _ir_expected(d_cm_rays, row):
-    """Independent implementation of REFERENCE.md §2 (noise off, no offset)."""
+    """Independent implementation of docs/simulator.md (noise off, no offset)."""
     tab = default_ir_table()
     vals = []
     for d in d_cm_rays:

@@ -25,7 +25,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 NODE = ROOT / "examples" / "primitives" / "solve-maze.yaml"
-JBOT_STEPS_PER_S_PER_CORE = 41_000  # REFERENCE.md §8, measured by others on this kind of machine
+JBOT_STEPS_PER_S_PER_CORE = 41_000  # docs/simulator.md, Speed, measured by others on this kind of machine
 JBOT_GENERATION_S = 32.0
 
 
@@ -124,7 +124,7 @@ def main() -> None:
     print(f"  ratio vs reference: {rate / py_rate:.0f}x")
     print(f"  paper-scale generation (100 x 50 samples): {gen_s:.2f} s")
     print(
-        f"  for comparison, quoted JBotEvolver figures (REFERENCE.md §8, not measured here): "
+        f"  for comparison, quoted JBotEvolver figures (docs/simulator.md, Speed, not measured here): "
         f"{JBOT_STEPS_PER_S_PER_CORE / 1e3:.0f} k steps/s per core "
         f"({rate_1 / JBOT_STEPS_PER_S_PER_CORE:.0f}x per core), "
         f"{JBOT_GENERATION_S:.0f} s per generation"

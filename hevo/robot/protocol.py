@@ -1,4 +1,4 @@
-"""The e-puck's serial protocols (REFERENCE.md §6) as the off-board runner speaks them, over any pyserial port.
+"""The e-puck's serial protocols (docs/offboard.md) as the off-board runner speaks them, over any pyserial port.
 
 Each protocol turns one control cycle — set the wheel speeds, read the 8 calibrated proximity values and the 8
 ambient values — into request bytes and back:

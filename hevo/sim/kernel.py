@@ -1,6 +1,6 @@
 """The batched simulator: whole episodes of e-pucks driven by CTRNNs, one compiled call, parallel over episodes.
 
-Step order as JBotEvolver ran it (REFERENCE.md §2): sensors -> controller -> actuators -> move -> collisions ->
+Step order as JBotEvolver ran it (docs/simulator.md): sensors -> controller -> actuators -> move -> collisions ->
 fitness bookkeeping.  The robot moves with the wheel speeds set in the *previous* step (one step of actuation
 latency).  Each episode draws its noise from its own generator seeded by its sample, so results do not
 depend on the number of threads, and every genome meets the same noise on the same sample (common random
@@ -61,7 +61,7 @@ IR_ANGLES_DEG_ARR = np.array(IR_ANGLES_DEG)
 
 @dataclass(frozen=True)
 class SimParams:
-    """Physical and sensor-model settings; the defaults are the paper's (REFERENCE.md §2)."""
+    """Physical and sensor-model settings; the defaults are the paper's (docs/simulator.md)."""
 
     wheel_noise: float = 0.05  # sd of the multiplicative wheel-speed noise
     max_speed: float = MAX_SPEED  # m/s

@@ -1,4 +1,4 @@
-"""Real-robot sensor tables (REFERENCE.md §2) and the interpolation both directions of the IR model use.
+"""Real-robot sensor tables (docs/simulator.md) and the interpolation both directions of the IR model use.
 
 The IR model converts a ray's hit distance to a raw ADC value with one measured sensor's row (plus that
 row's noise), then back to a network input through the *average* row.  The same inverse conversion is what

@@ -13,7 +13,7 @@ import numpy as np
 
 from hevo.sim.geometry import Grid, build_grid
 
-# Robot constants (REFERENCE.md §1, §2)
+# Robot constants (docs/simulator.md)
 ROBOT_RADIUS = 0.0375
 AXLE = 0.053
 DT = 0.1

@@ -1,4 +1,4 @@
-"""JBotEvolver maze files and the maze tasks built on them (REFERENCE.md §5, paper §5.2.2).
+"""JBotEvolver maze files and the maze tasks built on them (docs/mazes.md, paper §5.2.2).
 
 A maze file lists cells (`W;x;y;top;right;bottom;left`, in cell units, 1 = wall), the cell path of each sample
 (`S;i;j;...`, indices into the W lines), lights (`L;x;y;samples...`) and buttons (`B;x;y;...`), in cell units.  Format:
