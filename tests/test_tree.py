@@ -273,3 +273,21 @@ def test_lowering_runs_selects_among_the_first_runs_only(tmp_path):
     assert evolve_tree(load_tree(p), only="left") == ["left"]
     r = json.loads((tmp_path / "trained" / "left.json").read_text())
     assert r["run"] == 0 and [s["run"] for s in r["posteval"]["runs"]] == [0]
+
+
+def test_a_run_with_overrides_never_replaces_the_trees_own_results(tmp_path, monkeypatch):
+    """A small run as the README suggests writes its selected results beside the tree's, in a directory named
+    by the overrides; status, export and offboard find them again with the same overrides."""
+    monkeypatch.chdir(tmp_path)
+    p = write(tmp_path)
+    assert CliRunner().invoke(main, ["evolve", str(p), "--only", "left"]).exit_code == 0
+    own = (tmp_path / "trained" / "left.json").read_bytes()
+    small = ["--runs", "1", "--generations", "1", "--population", "4"]
+    r = CliRunner().invoke(main, ["evolve", str(p), "--only", "left", *small])
+    assert r.exit_code == 0, r.output
+    assert (tmp_path / "trained" / "left.json").read_bytes() == own, "the tree's own result was replaced"
+    scaled = tmp_path / "trained-generations1-population4-runs1"
+    assert (scaled / "left.json").exists() and str(scaled.name) in " ".join(r.output.split())
+    r = CliRunner().invoke(main, ["status", str(p), "--json", *small])
+    got = {n["name"]: n["state"] for n in json.loads(r.output)["nodes"]}
+    assert got["left"] == "done"
