@@ -678,6 +678,77 @@ def watch(tree_file, node, task, config, sample, out, results, runs, generations
     console.print(f"{data['title']}: {data['outcome']}; wrote {out}")
 
 
+def _run_dir_curves(d: Path) -> tuple[str, dict, list[float]]:
+    """A node's run directory: its name, the best fitness per generation of every run, the runs' solve rates."""
+    from hevo.evolve import load_run
+
+    try:
+        cfg = json.loads((d / "node.json").read_text())["config"]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise ConfigError(f"{d}: not a node's run directory (no readable node.json; hevo evolve writes one)") from None
+    runs = [s for s in (load_run(d, r) for r in range(int(cfg["evolution"]["runs"]))) if s is not None]
+    rates = []
+    if (d / "posteval.json").exists():
+        rates = [float(x["solve_rate"]) for x in json.loads((d / "posteval.json").read_text())["runs"]]
+    return cfg["name"], {"best": [list(s.history["best"]) for s in runs if len(s.history["best"])]}, rates
+
+
+@main.command("plot")
+@click.argument("target", metavar="TREE.yaml|RUN_DIR", type=click.Path(exists=True))
+@click.option("--out", default="fitness.png", type=click.Path(dir_okay=False),
+              help="the fitness trajectories; the post-evaluation spread goes beside it (-spread.png)")  # fmt: skip
+@scale_options
+def plot_cmd(target, out, results, runs, generations, population, samples, seed) -> None:
+    """Fitness trajectories (best of each run per generation, their mean) and the post-evaluation spread of
+    your own runs: every evolved node of a tree, or one node's run directory (hevo evolve NODE --out DIR)."""
+    try:
+        from hevo import plots
+    except ImportError:
+        _fail("hevo plot needs matplotlib: pip install 'hevo[plot]'")
+    import numpy as np
+
+    from hevo.config import NodeConfig
+    from hevo.pipeline import Resolver, read_result
+
+    curves: dict[str, dict] = {}
+    spread: dict[str, list[float]] = {}
+    try:
+        if Path(target).is_dir():
+            name, c, rates = _run_dir_curves(Path(target))
+            curves[name], spread[name] = c, rates
+        else:
+            over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
+            tree = load_scaled_tree(target, results, **over)
+            res = Resolver(tree)
+            for name in tree.order():
+                if not isinstance(tree.nodes[name], NodeConfig) or res.key(name) is None:
+                    continue
+                if res.work_dir(name).exists():
+                    _, curves[name], spread[name] = _run_dir_curves(res.work_dir(name))
+                r = read_result(tree, name)
+                if r is not None and r.get("key") == res.key(name):
+                    spread[name] = [float(x["solve_rate"]) for x in r["posteval"]["runs"]]
+                    curves.setdefault(name, {"best": r["history"]["best"]})
+    except ConfigError as exc:
+        _fail(str(exc))
+    curves = {k: v for k, v in curves.items() if v["best"]}
+    if not curves:
+        _fail(f"{target}: no run has finished a generation yet; nothing to plot")
+    outp = Path(out)
+    try:
+        outp.parent.mkdir(parents=True, exist_ok=True)
+        plots.fitness_trajectories(curves, outp)
+        wrote = [str(outp)]
+        spread = {k: np.asarray(v) * 100 for k, v in spread.items() if v}
+        if spread:
+            side = outp.with_name(f"{outp.stem}-spread{outp.suffix or '.png'}")
+            plots.boxplot(spread, side, "solve rate of each run (%)", "post-evaluation, every run")
+            wrote.append(str(side))
+    except OSError as exc:
+        _fail(f"cannot write {exc.filename}: {exc.strerror}")
+    console.print(f"{', '.join(curves)}: wrote {' and '.join(wrote)}")
+
+
 @main.command()
 @click.argument("log_file", metavar="LOG.jsonl", type=click.Path(dir_okay=False))
 @click.argument("tree_file", metavar="[TREE.yaml]", required=False, type=click.Path(dir_okay=False))

@@ -43,3 +43,24 @@ def test_reproduce_smoke_scale_writes_report_and_images(tmp_path):
     assert abs(sum(shares["rescue"].values()) - 1.0) < 1e-9
     assert set(summary["cleaning"]["fitness_by_config"]) == {"1:0", "3:1", "1:1", "1:3", "0:1"}
     assert (tmp_path / "work" / "reproduce-smoke" / "rescue" / "trained" / "rescue.json").exists()
+
+
+def test_hevo_plot_draws_a_trees_runs_and_one_run_directory(tmp_path):
+    from click.testing import CliRunner
+
+    from hevo.cli import main
+
+    out = tmp_path / "fig" / "rescue.png"
+    r = CliRunner().invoke(main, ["plot", str(ROOT / "examples/rescue/tree.yaml"), "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    for p in (out, out.with_name("rescue-spread.png")):
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 5000
+    node = tmp_path / "node.yaml"
+    node.write_text((ROOT / "examples/primitives/turn-left.yaml").read_text())
+    run = tmp_path / "run"
+    small = ["--runs", "1", "--generations", "2", "--population", "6", "--samples", "2"]
+    assert CliRunner().invoke(main, ["evolve", str(node), "--out", str(run), *small]).exit_code == 0
+    r = CliRunner().invoke(main, ["plot", str(run), "--out", str(tmp_path / "run.png")])
+    assert r.exit_code == 0 and (tmp_path / "run.png").stat().st_size > 5000, r.output
+    r = CliRunner().invoke(main, ["plot", str(tmp_path), "--out", str(tmp_path / "x.png")])
+    assert r.exit_code == 2 and "not a node's run directory" in r.output and "Traceback" not in r.output

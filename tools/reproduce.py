@@ -28,13 +28,13 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from hevo import plots  # noqa: E402
 from hevo.config import NodeConfig  # noqa: E402
 from hevo.evaluate import Subject, evaluate, posteval_samples  # noqa: E402
 from hevo.evolve import load_run  # noqa: E402
 from hevo.pipeline import Resolver, evolve_tree, read_result, with_overrides  # noqa: E402
 from hevo.sim.world import REACHED_GOAL  # noqa: E402
 from hevo.tree import Tree, load_tree  # noqa: E402
-from tools import plots  # noqa: E402
 from tools.spread import wilson  # noqa: E402
 
 EXPERIMENTS = ("tmaze-hybrid", "rescue", "monolithic", "cleaning")  # cleaning reuses a rescue node: after it
