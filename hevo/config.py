@@ -222,11 +222,15 @@ def _line_map(node: yaml.Node, path: tuple = (), out: dict | None = None) -> dic
 def read_yaml(path: str | Path) -> tuple[Any, dict[tuple, int]]:
     p = Path(path)
     try:
-        text = p.read_text()
+        text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ConfigError(f"{p}: no such file") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{p}: a directory, expected a YAML file") from None
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read ({exc.strerror})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{p}: not a text file (expected YAML in UTF-8)") from None
     try:
         data = yaml.safe_load(text)
         root = yaml.compose(text, Loader=yaml.SafeLoader)

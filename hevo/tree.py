@@ -228,6 +228,17 @@ def load_tree(path: str | Path, _seen: tuple[Path, ...] = ()) -> Tree:
     for name, spec in nodes.items():
         if isinstance(spec, ReferenceConfig):
             other_path = (p.parent / spec.tree).resolve()
+            key = f"{where('nodes', name, 'tree')}: nodes.{name}.tree: {spec.tree}"
+            if other_path.suffix not in (".yaml", ".yml"):
+                raise ConfigError(f"{key}: expected a tree file (TREE.yaml)")
+            if not other_path.is_file():
+                raise ConfigError(f"{key}: no such tree file")
+            try:  # known to be a tree before any of its content is shown: a foreign file is never echoed
+                tree_like = is_tree_file(other_path)
+            except ConfigError:
+                tree_like = False
+            if not tree_like:
+                raise ConfigError(f"{key}: not a tree file (a YAML mapping with `nodes:`)")
             if other_path in _seen or other_path == p.resolve():
                 raise ConfigError(f"{where('nodes', name, 'tree')}: nodes.{name}.tree: trees reference each other")
             other = load_tree(other_path, (*_seen, p.resolve()))

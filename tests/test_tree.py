@@ -291,3 +291,16 @@ def test_a_run_with_overrides_never_replaces_the_trees_own_results(tmp_path, mon
     r = CliRunner().invoke(main, ["status", str(p), "--json", *small])
     got = {n["name"]: n["state"] for n in json.loads(r.output)["nodes"]}
     assert got["left"] == "done"
+
+
+@pytest.mark.parametrize("target", ["secret.txt", "other.yaml", "nothing.yaml", "binary.yaml"])
+def test_a_reference_reads_only_tree_files_and_never_echoes_another_file(tmp_path, target):
+    (tmp_path / "secret.txt").write_text("root:$6$hash:19000:0:99999:7:::\n")
+    (tmp_path / "other.yaml").write_text("root: $6$hash\nuser: admin\n")
+    (tmp_path / "binary.yaml").write_bytes(b"\xff\xfe\x00\x01secret")
+    p = tmp_path / "t.yaml"
+    p.write_text(f"tree: t\nroot: a\nnodes:\n  a:\n    kind: reference\n    tree: {target}\n    node: x\n")
+    r = CliRunner().invoke(main, ["status", str(p)])
+    assert r.exit_code == 2 and "Traceback" not in r.output
+    assert "$6$" not in r.output and "admin" not in r.output and "secret" not in r.output.replace(target, "")
+    assert f"nodes.a.tree: {target}" in " ".join(r.output.split())
