@@ -46,10 +46,18 @@ def read_result(tree: Tree, name: str) -> dict | None:
     if not p.exists():
         return None
     try:
-        r = json.loads(p.read_text())
-        r["genome"], r["key"], r["hash"]  # noqa: B018 - the fields every reader needs
-    except (ValueError, KeyError, TypeError):
+        r = json.loads(p.read_text(encoding="utf-8"))
+        genome, layout = r["genome"], r["layout"]
+        r["key"], r["hash"]  # noqa: B018 - the fields every reader needs
+        g = np.asarray(genome, dtype=np.float64)
+    except (OSError, ValueError, KeyError, TypeError):
         raise ConfigError(f"{p}: not a hevo node result; delete it to re-evolve {name!r}") from None
+    # trusted only as written: the hash is of the genome it stores, every gene a finite number in range
+    if g.ndim != 1 or not np.all(np.isfinite(g)) or np.abs(g).max(initial=0.0) > 1e6:
+        raise ConfigError(f"{p}: its genome is not a list of finite genes; delete it to re-evolve {name!r}")
+    if r["hash"] != content_hash([layout, genome]):
+        raise ConfigError(f"{p}: its genome does not match its hash (edited or corrupted); delete it to re-evolve "
+                          f"{name!r}")  # fmt: skip
     return r
 
 

@@ -304,3 +304,22 @@ def test_a_reference_reads_only_tree_files_and_never_echoes_another_file(tmp_pat
     assert r.exit_code == 2 and "Traceback" not in r.output
     assert "$6$" not in r.output and "admin" not in r.output and "secret" not in r.output.replace(target, "")
     assert f"nodes.a.tree: {target}" in " ".join(r.output.split())
+
+
+@pytest.mark.parametrize("edit", ["negated", "nan", "inf", "null", "huge"])
+def test_a_result_file_is_trusted_only_as_written(tmp_path, edit):
+    """A result whose genome was edited (or is not finite) is refused by name, never shown as done."""
+    import shutil
+
+    shutil.copytree(ROOT / "examples" / "tmaze-hybrid", tmp_path / "t")
+    f = tmp_path / "t" / "trained" / "solve-maze.json"
+    r = json.loads(f.read_text())
+    g = r["genome"]
+    g[:] = {"negated": [-v for v in g], "nan": [float("nan")] * len(g), "inf": [float("inf")] * len(g),
+            "null": [None] * len(g), "huge": [1e308] * len(g)}[edit]  # fmt: skip
+    f.write_text(json.dumps(r))
+    out = CliRunner().invoke(main, ["status", str(tmp_path / "t" / "tree.yaml")])
+    assert out.exit_code == 2 and "Traceback" not in out.output
+    assert "solve-maze.json" in out.output and (
+        "hash" in out.output or "finite" in out.output or "not a hevo" in out.output
+    )
