@@ -30,7 +30,7 @@ from hevo.config import ConfigError
 from hevo.evaluate import Subject, evaluate, posteval_samples
 from hevo.evolve import load_run
 from hevo.pipeline import Resolver
-from hevo.sim.kernel import Outcomes
+from hevo.sim.outcomes import Outcomes
 from hevo.sim.world import COLLIDED, REACHED_GOAL, TIME_EXPIRED, WRONG_WAY
 from hevo.tree import load_tree
 

@@ -31,7 +31,7 @@ import pymunk
 
 from hevo.epuck import IR_DEG, IR_INDEX, STEP_M
 from hevo.evaluate import keyed
-from hevo.sim.kernel import SimParams
+from hevo.sim.params import SimParams
 from hevo.sim.tables import IR_MAX_CM, default_ir_table, ir_raw, raw_to_input
 from hevo.sim.world import AXLE, DT, REGION_ADVANCE, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS, SampleBatch
 from hevo.tasks import TASKS

@@ -9,8 +9,6 @@ numbers).
 
 from __future__ import annotations
 
-from dataclasses import astuple, dataclass, fields
-
 import numba as nb
 import numpy as np
 
@@ -31,6 +29,36 @@ from hevo.program import (
 )
 from hevo.sim.geometry import GRID_CELL, grid_cell, push_out, ray_rect
 from hevo.sim.jitopts import FASTMATH
+from hevo.sim.outcomes import Outcomes, Recording
+from hevo.sim.params import (
+    P_BUTTON_CONE,
+    P_BUTTON_RANGE,
+    P_CLEAN_REACH,
+    P_DOOR_OPEN,
+    P_DUST_CONE,
+    P_DUST_MAX,
+    P_DUST_PERIOD,
+    P_DUST_RANGE,
+    P_END_ON_COLLISION,
+    P_IR_MIN_COS,
+    P_IR_NOISE,
+    P_IR_OPENING,
+    P_IR_RANGE,
+    P_JBOT,
+    P_JBOT_SENSORS,
+    P_LIGHT_BAND,
+    P_LIGHT_BOOST,
+    P_LIGHT_CONE,
+    P_LIGHT_CROSSED,
+    P_LIGHT_LATCH,
+    P_LIGHT_RANGE,
+    P_LIGHT_THRESHOLD,
+    P_MAX_SPEED,
+    P_NEAR_RANGE,
+    P_TEAMMATE_LAG,
+    P_WHEEL_NOISE,
+    SimParams,
+)
 from hevo.sim.rng import normal, uniform
 from hevo.sim.tables import default_ir_table, default_light_table, ir_raw, ir_raw_jbot, light_input, raw_to_input
 from hevo.sim.world import (
@@ -38,9 +66,7 @@ from hevo.sim.world import (
     COLLIDED,
     DT,
     IR_ANGLES_DEG,
-    IR_RANGE,
     MAX_PHASES,
-    MAX_SPEED,
     REACHED_GOAL,
     REGION_ADVANCE,
     REGION_GOAL,
@@ -57,100 +83,6 @@ DUST0 = SENSORS.index("dust_0")
 BUTTON0 = SENSORS.index("button_left")
 N_RAYS = 7
 IR_ANGLES_DEG_ARR = np.array(IR_ANGLES_DEG)
-
-
-@dataclass(frozen=True)
-class SimParams:
-    """Physical and sensor-model settings; the defaults are the paper's (docs/simulator.md)."""
-
-    wheel_noise: float = 0.05  # sd of the multiplicative wheel-speed noise
-    max_speed: float = MAX_SPEED  # m/s
-    ir_noise: bool = True  # N(0,1) * floor(std) on each ray's raw value
-    ir_opening_deg: float = 70.0
-    ir_range: float = IR_RANGE
-    ir_min_cos: float = float(np.cos(np.radians(45.0)))  # incidence cut-off
-    light_range: float = 0.3  # m: reading = 1 - d / range inside the cone
-    light_cone_deg: float = 22.5  # half-angle
-    light_threshold: float = 0.1
-    light_band: float = 0.1  # a light flashes while |y_robot - y_light| < band
-    light_latch: int = 15  # steps a detected flash keeps its sensor at 1
-    light_ir_boost: float = 0.35  # a sensed light raises a lateral IR: r + (1 - r) * boost
-    light_ir_crossed: bool = True  # JBotEvolver raises the *opposite* side's IR
-    near_range: float = 0.15  # m
-    end_on_collision: bool = True
-    jbot_compat: bool = True  # CTRNN output-accumulation quirk (hevo.ctrnn)
-    teammate_lag: int = 0  # once found, the teammate follows the robot's trail this many steps behind (0: stays)
-    # two rooms (paper §7)
-    dust_range: float = 0.3  # m from the body edge
-    dust_cone_deg: float = 22.5  # half-angle of each of the 8 dust sensors
-    button_range: float = 1.0
-    button_cone_deg: float = 45.0  # half-angle of each of the 2 button sensors
-    clean_reach: float = 0.05  # a spot this close to the body edge is cleaned
-    dust_period: int = 100  # cycles between dust spots (10 s)
-    dust_max: int = 5  # spots present at most
-    door_open: int = 400  # cycles the doors stay open after a button press (40 s)
-    # JBotEvolver's e-puck sensors (EpuckIRSensor, EpuckLightSensor; docs/simulator.md): IR zero from 12 cm,
-    # noise from the upper bracket's integer std; the light sensor from the sampled light table at the body
-    # edge, each light sensed once, the IR boost a step later and unclamped.  False: hevo 0.1's model.
-    jbot_sensors: bool = False
-
-    def to_array(self) -> np.ndarray:
-        return np.array([float(v) for v in astuple(self)], dtype=np.float64)
-
-
-_FIELDS = [f.name for f in fields(SimParams)]  # the kernel's parameter vector, in the dataclass's order
-P_WHEEL_NOISE = _FIELDS.index("wheel_noise")
-P_MAX_SPEED = _FIELDS.index("max_speed")
-P_IR_NOISE = _FIELDS.index("ir_noise")
-P_IR_OPENING = _FIELDS.index("ir_opening_deg")
-P_IR_RANGE = _FIELDS.index("ir_range")
-P_IR_MIN_COS = _FIELDS.index("ir_min_cos")
-P_LIGHT_RANGE = _FIELDS.index("light_range")
-P_LIGHT_CONE = _FIELDS.index("light_cone_deg")
-P_LIGHT_THRESHOLD = _FIELDS.index("light_threshold")
-P_LIGHT_BAND = _FIELDS.index("light_band")
-P_LIGHT_LATCH = _FIELDS.index("light_latch")
-P_LIGHT_BOOST = _FIELDS.index("light_ir_boost")
-P_LIGHT_CROSSED = _FIELDS.index("light_ir_crossed")
-P_NEAR_RANGE = _FIELDS.index("near_range")
-P_END_ON_COLLISION = _FIELDS.index("end_on_collision")
-P_JBOT = _FIELDS.index("jbot_compat")
-P_TEAMMATE_LAG = _FIELDS.index("teammate_lag")
-P_DUST_RANGE = _FIELDS.index("dust_range")
-P_DUST_CONE = _FIELDS.index("dust_cone_deg")
-P_BUTTON_RANGE = _FIELDS.index("button_range")
-P_BUTTON_CONE = _FIELDS.index("button_cone_deg")
-P_CLEAN_REACH = _FIELDS.index("clean_reach")
-P_DUST_PERIOD = _FIELDS.index("dust_period")
-P_DUST_MAX = _FIELDS.index("dust_max")
-P_DOOR_OPEN = _FIELDS.index("door_open")
-P_JBOT_SENSORS = _FIELDS.index("jbot_sensors")
-
-
-@dataclass
-class Outcomes:
-    """Per episode: cycles used, how it ended, final and closest distance to the goal, collisions.
-
-    Tasks in phases (the rescue: room, maze, return) also get, per phase, the cycles spent in it, the closest
-    distance to its waypoint, and the cycles in which the root arbitrator's choice was valid or invalid for it
-    (derived fitness).  Single-phase tasks use phase 0 only.
-    """
-
-    steps: np.ndarray
-    status: np.ndarray
-    final_dist: np.ndarray  # to the waypoint of the phase the episode ended in
-    min_dist: np.ndarray  # closest to that waypoint
-    collisions: np.ndarray
-    sample: np.ndarray  # sample index of each episode
-    genome: np.ndarray  # genome index of each episode
-    phase: np.ndarray  # phase the episode ended in
-    phase_steps: np.ndarray  # (E, MAX_PHASES)
-    phase_min_dist: np.ndarray  # (E, MAX_PHASES), NaN for phases never entered
-    phase_valid: np.ndarray  # (E, MAX_PHASES)
-    phase_invalid: np.ndarray  # (E, MAX_PHASES)
-    cleaned: np.ndarray  # dust spots cleaned
-    crossings: np.ndarray  # moves from one room to the other
-    doors_opened: np.ndarray  # button presses that opened the doors
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
@@ -679,16 +611,6 @@ def run_kernel(
         out_clean[e] = n_clean
         out_cross[e] = n_cross
         out_doors[e] = n_doors
-
-
-@dataclass
-class Recording:
-    """Poses (E_rec, T, 3; NaN after the end), sensor values (E_rec, T, 7) and the active primitive's program
-    row (E_rec, T; -1 after the end) of the first episodes."""
-
-    poses: np.ndarray
-    sensors: np.ndarray
-    leaves: np.ndarray
 
 
 def ctrnn_program(inputs: list[int] | np.ndarray, hidden: int, outputs: int = 2) -> Program:

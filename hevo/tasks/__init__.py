@@ -13,7 +13,8 @@ from typing import Annotated, ClassVar, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from hevo.sim.kernel import Outcomes, SimParams
+from hevo.sim.outcomes import Outcomes
+from hevo.sim.params import SimParams
 from hevo.sim.tables import default_ir_table
 from hevo.sim.world import COLLIDED, REACHED_GOAL, SampleBatch, SampleBuilder
 from hevo.tasks.fitness import f_exit_room, f_maze, f_monolithic, f_two_rooms

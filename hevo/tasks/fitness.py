@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hevo.sim.kernel import Outcomes
+from hevo.sim.outcomes import Outcomes
 from hevo.sim.world import COLLIDED, REACHED_GOAL, WRONG_WAY
 
 
