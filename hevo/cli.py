@@ -61,9 +61,10 @@ def _with_overrides(node: NodeConfig, path: str, **over: int | None) -> NodeConf
 
 def _progress_columns() -> tuple:
     return (
-        TextColumn("{task.fields[node]} run {task.fields[run]}"),
+        TextColumn("{task.fields[node]} run {task.fields[run]}/{task.fields[runs]}"),
         BarColumn(),
         MofNCompleteColumn(),
+        TextColumn("generations"),
         TextColumn("best {task.fields[best]:.3f} mean {task.fields[mean]:.3f}"),
         TextColumn("{task.fields[rate]:.2f} M steps/s"),
         TimeRemainingColumn(),
@@ -73,11 +74,12 @@ def _progress_columns() -> tuple:
 def _reporter(bar: Progress, node: NodeConfig):
     """A progress callback for `evolve_run` that drives one bar over all runs of `node`."""
     ev = node.evolution
-    task = bar.add_task(node.name, total=ev.runs * ev.generations, node=node.name, run=0, best=0.0, mean=0.0, rate=0.0)
+    task = bar.add_task(node.name, total=ev.runs * ev.generations, node=node.name, run=1, runs=ev.runs, best=0.0,
+                        mean=0.0, rate=0.0)  # fmt: skip
 
     def report(run, gen, state, rate):
         bar.update(
-            task, completed=run * ev.generations + gen, run=run, best=state.history["best"][-1],
+            task, completed=run * ev.generations + gen, run=run + 1, best=state.history["best"][-1],
             mean=state.history["mean"][-1], rate=rate / 1e6,
         )  # fmt: skip
         if not console.is_terminal and gen == ev.generations:
@@ -97,7 +99,9 @@ def _reporter(bar: Progress, node: NodeConfig):
 @click.option("--from", "start", metavar="NODE", help="tree file: re-evolve NODE and every node above it")
 @click.option("--only", metavar="NODE", help="tree file: evolve NODE only (its children must be done)")
 @click.option(
-    "--results", type=click.Path(file_okay=False), help="tree file: selected results here (default: the tree's)"
+    "--results",
+    type=click.Path(file_okay=False),
+    help="tree file: selected results here [default: the tree's; with overrides, trained-OVERRIDES beside it]",
 )
 @click.option("--work", type=click.Path(file_okay=False), help="tree file: run directories here (default: the tree's)")
 @click.option("--threads", type=int, help="compiled-kernel threads (default: all cores)")
@@ -269,6 +273,12 @@ def _evolve_node(config: str, over: dict, out: str | None) -> None:
         f"{ev.generations} generations, {ev.population} genomes x {ev.samples} samples -> {out_dir}"
     )
     t_start = time.perf_counter()
+    from hevo.evolve import load_run
+
+    done = [s is not None and s.generation >= ev.generations for s in (load_run(out_dir, r) for r in range(ev.runs))]
+    if all(done):
+        console.print(f"every run has finished its {ev.generations} generations already; next: hevo posteval {out_dir}")
+        return
     with Progress(*_progress_columns(), console=console, transient=False) as bar:
         report = _reporter(bar, node)
         for r in range(ev.runs):
