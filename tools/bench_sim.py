@@ -1,12 +1,16 @@
-"""Benchmark of the batched simulator on the double T-maze workload (issue: core simulator).
+"""Benchmark of the batched simulator on the double T-maze workload, optionally side by side with another revision.
 
 Workload: 1 e-puck in the double T-maze, 4 IR x 7 rays + 2 light sensors, a 6-10-2 CTRNN, random genomes,
-5000 episodes (100 genomes x 50 samples, at most 1000 steps).  Prints robot control steps per second with all
-threads and with one, the same kernel run as plain Python (NUMBA_DISABLE_JIT=1, measured in this run on a
-few episodes) as the reference path, and the wall time of one paper-scale generation (100 x 50 samples,
-including sample construction, the GA and the checkpoint).
+5000 episodes (100 genomes x 50 samples, at most 1000 steps), the task's default rules.  Prints robot control
+steps per second on 1 thread and on all threads, and the wall time of one paper-scale generation (100 x 50
+samples, including sample construction, the GA and the checkpoint).
 
-    python tools/bench_sim.py [--json] [--repeat N]
+With `--baseline REV` the same measurements run on a git worktree of REV (its hevo package, this script's
+workload), alternating with this checkout's, and the ratios are printed: a speed-up is read side by side on
+one machine in one invocation, never against figures from another.  Without it, the kernel interpreted
+(NUMBA_DISABLE_JIT=1, a few episodes) is the reference path.
+
+    python tools/bench_sim.py [--json] [--repeat N] [--rounds N] [--baseline REV]
 """
 
 from __future__ import annotations
@@ -20,16 +24,14 @@ import tempfile
 import time
 from pathlib import Path
 
-import numba
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
 NODE = ROOT / "examples" / "primitives" / "solve-maze.yaml"
-JBOT_STEPS_PER_S_PER_CORE = 41_000  # docs/simulator.md, Speed, measured by others on this kind of machine
-JBOT_GENERATION_S = 32.0
+JBOT_STEPS_PER_S_PER_CORE = 20_000  # docs/simulator.md, Speed: Java 17, sequential executor, paper scale
 
 
 def workload(n_genomes: int, n_samples: int, seed: int = 0):
+    import numpy as np
+
     from hevo.config import load_node
     from hevo.evaluate import Subject, generation_samples
 
@@ -41,9 +43,13 @@ def workload(n_genomes: int, n_samples: int, seed: int = 0):
     return subject, genomes, batch
 
 
-def steps_per_s(n_genomes: int, n_samples: int, repeat: int) -> tuple[float, int]:
+def steps_per_s(threads: int, repeat: int, n_genomes: int = 100, n_samples: int = 50) -> tuple[float, int]:
+    """Best of `repeat` evaluations of the workload on `threads` threads."""
+    import numba
+
     from hevo.evaluate import evaluate
 
+    numba.set_num_threads(threads)
     subject, genomes, batch = workload(n_genomes, n_samples)
     evaluate(subject, genomes[:2], batch)  # load or compile the kernel
     best, steps = 0.0, 0
@@ -54,6 +60,65 @@ def steps_per_s(n_genomes: int, n_samples: int, repeat: int) -> tuple[float, int
         steps = ev.steps
         best = max(best, steps / dt)
     return best, steps
+
+
+def generation_seconds(threads: int) -> float:
+    import numba
+
+    from hevo.config import load_node
+    from hevo.evaluate import Subject
+    from hevo.evolve import evolve_run, prepare_output
+
+    numba.set_num_threads(threads)
+    node = load_node(NODE)
+    node = node.model_copy(update={"evolution": node.evolution.model_copy(update={"generations": 1})})
+    with tempfile.TemporaryDirectory() as d:
+        prepare_output(node, Path(d))
+        t0 = time.perf_counter()
+        evolve_run(Subject.primitive(node), 0, Path(d))
+        return time.perf_counter() - t0
+
+
+def measure(repeat: int) -> dict:
+    """Every figure of one side, in this process (the hevo on sys.path)."""
+    import numba
+
+    threads = numba.config.NUMBA_NUM_THREADS
+    rate_1, steps = steps_per_s(1, repeat)
+    rate_n, _ = steps_per_s(threads, repeat)
+    return {
+        "threads": threads,
+        "robot_steps": steps,
+        "robot_steps_per_s_1_thread": rate_1,
+        "robot_steps_per_s": rate_n,
+        "paper_generation_seconds": generation_seconds(threads),
+    }
+
+
+def run_side(src: Path, repeat: int) -> dict:
+    """`measure` in a fresh interpreter importing hevo from `src`."""
+    env = dict(os.environ, PYTHONPATH=str(src))
+    out = subprocess.run(
+        [sys.executable, str(Path(__file__).resolve()), "--measure", "--repeat", str(repeat)],
+        env=env,
+        cwd=src,
+        capture_output=True,
+        text=True,
+    )
+    if out.returncode != 0:
+        sys.exit(f"bench_sim: measuring {src} failed:\n{out.stderr[-3000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def best_of(a: dict | None, b: dict) -> dict:
+    if a is None:
+        return b
+    return {
+        **b,
+        "robot_steps_per_s_1_thread": max(a["robot_steps_per_s_1_thread"], b["robot_steps_per_s_1_thread"]),
+        "robot_steps_per_s": max(a["robot_steps_per_s"], b["robot_steps_per_s"]),
+        "paper_generation_seconds": min(a["paper_generation_seconds"], b["paper_generation_seconds"]),
+    }
 
 
 def python_reference(n_genomes: int, n_samples: int) -> float:
@@ -74,60 +139,97 @@ def python_reference(n_genomes: int, n_samples: int) -> float:
     return float(res.stdout.strip().splitlines()[-1])
 
 
-def generation_seconds() -> float:
-    from hevo.config import load_node
-    from hevo.evaluate import Subject
-    from hevo.evolve import evolve_run, prepare_output
+def worktree(rev: str, where: Path) -> Path:
+    path = where / "baseline"
+    res = subprocess.run(
+        ["git", "-C", str(ROOT), "worktree", "add", "--detach", "--force", str(path), rev],
+        capture_output=True,
+        text=True,
+    )
+    if res.returncode != 0:
+        sys.exit(f"bench_sim: cannot check out {rev!r}: {res.stderr.strip()}")
+    for sub in ("codegen", "templates"):  # the checkout's package-dir mapping, without installing the worktree
+        if (path / sub).is_dir() and not (path / "hevo" / sub).exists():
+            (path / "hevo" / sub).symlink_to(Path("..") / sub)
+    return path
 
-    node = load_node(NODE)
-    node = node.model_copy(update={"evolution": node.evolution.model_copy(update={"generations": 1})})
-    with tempfile.TemporaryDirectory() as d:
-        prepare_output(node, Path(d))
-        t0 = time.perf_counter()
-        evolve_run(Subject.primitive(node), 0, Path(d))
-        return time.perf_counter() - t0
+
+def compare(rev: str, repeat: int, rounds: int, as_json: bool) -> None:
+    with tempfile.TemporaryDirectory(prefix="hevo-bench-") as tmp:
+        base_src = worktree(rev, Path(tmp))
+        try:
+            base = cur = None
+            for _ in range(rounds):  # alternate, so drift in the machine's load hits both sides alike
+                base = best_of(base, run_side(base_src, repeat))
+                cur = best_of(cur, run_side(ROOT, repeat))
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base_src)], check=False)
+    ratio = {
+        "robot_steps_per_s_1_thread": cur["robot_steps_per_s_1_thread"] / base["robot_steps_per_s_1_thread"],
+        "robot_steps_per_s": cur["robot_steps_per_s"] / base["robot_steps_per_s"],
+        "paper_generation": base["paper_generation_seconds"] / cur["paper_generation_seconds"],
+    }
+    if as_json:
+        print(json.dumps({"baseline": rev, "baseline_figures": base, "figures": cur, "speedup": ratio}))
+        return
+    n = cur["threads"]
+    print(f"double T-maze workload, 5000 episodes; this checkout against {rev}, best of {rounds} x {repeat}")
+    print(f"{'':34}{'baseline':>12}{'this':>12}{'ratio':>8}")
+    rows = [
+        ("robot steps/s, 1 thread", "robot_steps_per_s_1_thread", 1e-6, "M", False),
+        (f"robot steps/s, {n} threads", "robot_steps_per_s", 1e-6, "M", False),
+        ("paper-scale generation", "paper_generation_seconds", 1.0, "s", True),
+    ]
+    for label, key, scale, unit, inverse in rows:
+        b, c = base[key] * scale, cur[key] * scale
+        r = b / c if inverse else c / b
+        print(f"{label:34}{b:10.3f} {unit}{c:10.3f} {unit}{r:7.2f}x")
+    print(f"steps per workload: baseline {base['robot_steps']}, this {cur['robot_steps']}")
+    print(
+        f"JBotEvolver, quoted (docs/simulator.md): {JBOT_STEPS_PER_S_PER_CORE / 1e3:.0f} k steps/s per core: "
+        f"{cur['robot_steps_per_s_1_thread'] / JBOT_STEPS_PER_S_PER_CORE:.0f}x per core"
+    )
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print one JSON object")
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=3, help="evaluations per measurement; the best counts")
+    ap.add_argument("--rounds", type=int, default=2, help="with --baseline: alternating rounds per side")
+    ap.add_argument("--baseline", metavar="REV", help="a git revision measured side by side with this checkout")
+    ap.add_argument("--measure", action="store_true", help=argparse.SUPPRESS)  # one side, as JSON
     args = ap.parse_args()
-
-    threads = numba.get_num_threads()
-    rate, steps = steps_per_s(100, 50, args.repeat)
-    numba.set_num_threads(1)
-    rate_1, _ = steps_per_s(100, 50, args.repeat)
-    numba.set_num_threads(threads)
+    if args.repeat < 1 or args.rounds < 1:
+        ap.error("--repeat and --rounds must be at least 1")
+    if args.measure:
+        print(json.dumps(measure(args.repeat)))
+        return
+    if args.baseline:
+        compare(args.baseline, args.repeat, args.rounds, args.json)
+        return
+    cur = measure(args.repeat)
     py_rate = python_reference(4, 5)
-    gen_s = generation_seconds()
+    rate, rate_1 = cur["robot_steps_per_s"], cur["robot_steps_per_s_1_thread"]
     result = {
         "workload": "double T-maze, 1 e-puck, 4 IR x 7 rays + 2 light, 6-10-2 CTRNN, random genomes, "
         "5000 episodes (100 genomes x 50 samples), <= 1000 steps",
-        "threads": threads,
-        "episodes": 5000,
-        "robot_steps": steps,
-        "robot_steps_per_s": round(rate),
-        "robot_steps_per_s_1_thread": round(rate_1),
+        **{k: round(v) if isinstance(v, float) and k != "paper_generation_seconds" else v for k, v in cur.items()},
+        "paper_generation_seconds": round(cur["paper_generation_seconds"], 3),
         "python_reference_steps_per_s": round(py_rate),
         "speedup_vs_python_reference": round(rate / py_rate, 1),
-        "paper_generation_seconds": round(gen_s, 3),
-        "jbotevolver_quoted": {"steps_per_s_per_core": JBOT_STEPS_PER_S_PER_CORE, "generation_s": JBOT_GENERATION_S},
     }
     if args.json:
         print(json.dumps(result))
         return
     print(result["workload"])
-    print(f"  {rate / 1e6:6.2f} M robot steps/s with {threads} threads ({steps} steps)")
+    print(f"  {rate / 1e6:6.2f} M robot steps/s with {cur['threads']} threads ({cur['robot_steps']} steps)")
     print(f"  {rate_1 / 1e6:6.2f} M robot steps/s with 1 thread")
     print(f"  {py_rate / 1e3:6.2f} k robot steps/s, same kernel interpreted (reference path)")
     print(f"  ratio vs reference: {rate / py_rate:.0f}x")
-    print(f"  paper-scale generation (100 x 50 samples): {gen_s:.2f} s")
+    print(f"  paper-scale generation (100 x 50 samples): {cur['paper_generation_seconds']:.2f} s")
     print(
-        f"  for comparison, quoted JBotEvolver figures (docs/simulator.md, Speed, not measured here): "
-        f"{JBOT_STEPS_PER_S_PER_CORE / 1e3:.0f} k steps/s per core "
-        f"({rate_1 / JBOT_STEPS_PER_S_PER_CORE:.0f}x per core), "
-        f"{JBOT_GENERATION_S:.0f} s per generation"
+        f"  JBotEvolver, quoted (docs/simulator.md, not measured here): {JBOT_STEPS_PER_S_PER_CORE / 1e3:.0f} k "
+        f"steps/s per core ({rate_1 / JBOT_STEPS_PER_S_PER_CORE:.0f}x per core)"
     )
 
 

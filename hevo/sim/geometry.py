@@ -97,47 +97,40 @@ def grid_cell(origin, shape, cell_base, s, x, y, cell):
     return cell_base[s] + j * shape[s, 0] + i
 
 
+MISS = 1e300  # what a ray that hits nothing reads as its distance
+
+
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def ray_rect(ox, oy, dx, dy, length, x0, y0, x1, y1, min_cos):
-    """Distance along the unit ray to rectangle [x0,y0,x1,y1], or -1 if it misses within `length`.
+def inverse(d: float) -> float:
+    """1 / d for a ray direction component, a huge finite value for 0 so the slab test needs no branch."""
+    return 1.0 / d if d != 0.0 else 1e300
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def ray_rect(ox, oy, dx, dy, idx, idy, length, x0, y0, x1, y1, min_cos):
+    """Distance along the unit ray (dx, dy) to rectangle [x0,y0,x1,y1], or MISS if it misses within `length`;
+    (idx, idy) are `inverse(dx)`, `inverse(dy)`, computed once per ray.
 
     A hit whose angle of incidence to the entered face's normal is 45 degrees or more (|cos| < min_cos) is
-    ignored, as in JBotEvolver's EpuckIRSensor.  A ray starting inside the rectangle hits at distance 0.
+    ignored, as in JBotEvolver's EpuckIRSensor.  A ray starting inside the rectangle hits at distance 0.  No
+    branches and no array reads: the caller's loop over rays vectorises (slab test, entering face = the later
+    of the two slabs' entries, ties to the x face).
     """
-    if ox >= x0 and ox <= x1 and oy >= y0 and oy <= y1:
-        return 0.0
-    t_enter = -1e300
-    t_exit = 1e300
-    enter_cos = 0.0
-    if dx != 0.0:
-        inv = 1.0 / dx
-        ta = (x0 - ox) * inv
-        tb = (x1 - ox) * inv
-        if ta > tb:
-            ta, tb = tb, ta
-        if ta > t_enter:
-            t_enter = ta
-            enter_cos = abs(dx)
-        t_exit = min(t_exit, tb)
-    elif ox < x0 or ox > x1:
-        return -1.0
-    if dy != 0.0:
-        inv = 1.0 / dy
-        ta = (y0 - oy) * inv
-        tb = (y1 - oy) * inv
-        if ta > tb:
-            ta, tb = tb, ta
-        if ta > t_enter:
-            t_enter = ta
-            enter_cos = abs(dy)
-        t_exit = min(t_exit, tb)
-    elif oy < y0 or oy > y1:
-        return -1.0
-    if t_enter > t_exit or t_enter < 0.0 or t_enter > length:
-        return -1.0
-    if enter_cos < min_cos:
-        return -1.0
-    return t_enter
+    ta = (x0 - ox) * idx
+    tb = (x1 - ox) * idx
+    txn = min(ta, tb)
+    txx = max(ta, tb)
+    ta = (y0 - oy) * idy
+    tb = (y1 - oy) * idy
+    tyn = min(ta, tb)
+    tyx = max(ta, tb)
+    y_face = tyn > txn
+    t_enter = tyn if y_face else txn
+    enter_cos = abs(dy) if y_face else abs(dx)
+    t_exit = min(txx, tyx)
+    hit = (t_enter <= t_exit) & (t_enter >= 0.0) & (t_enter <= length) & (enter_cos >= min_cos)
+    inside = (ox >= x0) & (ox <= x1) & (oy >= y0) & (oy <= y1)
+    return 0.0 if inside else (t_enter if hit else MISS)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")

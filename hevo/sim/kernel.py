@@ -27,7 +27,7 @@ from hevo.program import (
     program_reset,
     program_step,
 )
-from hevo.sim.geometry import GRID_CELL, grid_cell, push_out, ray_rect
+from hevo.sim.geometry import GRID_CELL, MISS, grid_cell, inverse, push_out, ray_rect
 from hevo.sim.jitopts import FASTMATH
 from hevo.sim.outcomes import Outcomes, Recording
 from hevo.sim.params import (
@@ -97,9 +97,13 @@ def _region(geom, shape, outside, start, labels, s, x, y, layer_off):
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
 def _ir_sensors(
     s, x, y, cos_t, sin_t, rects, cand_lo, cand_hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
-    dist_cm, avg, ref, std, row_of, offsets, p, rng, spare, vals, near, out, rect_door, doors_open,
+    dist_cm, avg, ref, std, row_of, offsets, p, rng, vals, rays, near, out, rect_door, doors_open,
 ):  # fmt: skip
     """The four IR readings: per ray the nearest valid hit, mapped through the sensor's row; mean of top 4."""
+    rdx = rays[0]
+    rdy = rays[1]
+    ridx = rays[2]
+    ridy = rays[3]
     ir_range = p[P_IR_RANGE]
     min_cos = p[P_IR_MIN_COS]
     noise = p[P_IR_NOISE] != 0.0
@@ -123,20 +127,28 @@ def _ir_sensors(
             if ex * ex + ey * ey <= ir_range * ir_range:
                 near[n_near] = q
                 n_near += 1
+        # broad loop over walls, narrow over rays: branch-free, so the ray loop vectorises
         for r in range(N_RAYS):
-            dx = sc * ray_cos[r] - ss * ray_sin[r]
-            dy = ss * ray_cos[r] + sc * ray_sin[r]
-            best = 1e300
-            for c in range(n_near):
-                q = near[c]
-                t = ray_rect(ox, oy, dx, dy, ir_range, rects[q, 0], rects[q, 1], rects[q, 2], rects[q, 3], min_cos)
-                if t >= 0.0 and t < best:
-                    best = t
-            if best > ir_range:
+            rdx[r] = sc * ray_cos[r] - ss * ray_sin[r]
+            rdy[r] = ss * ray_cos[r] + sc * ray_sin[r]
+            ridx[r] = inverse(rdx[r])
+            ridy[r] = inverse(rdy[r])
+            vals[r] = MISS
+        for c in range(n_near):
+            q = near[c]
+            x0 = rects[q, 0]
+            y0 = rects[q, 1]
+            x1 = rects[q, 2]
+            y1 = rects[q, 3]
+            for r in range(N_RAYS):
+                t = ray_rect(ox, oy, rdx[r], rdy[r], ridx[r], ridy[r], ir_range, x0, y0, x1, y1, min_cos)
+                vals[r] = min(vals[r], t)
+        for r in range(N_RAYS):
+            if vals[r] > ir_range:
                 vals[r] = 0.0
                 continue
-            d = best * 100.0
-            z = normal(rng, spare) if noise else 0.0
+            d = vals[r] * 100.0
+            z = normal(rng) if noise else 0.0
             if jbot_sensors:
                 raw = ir_raw_jbot(dist_cm, ref[row], std[row], d, z)
             else:
@@ -154,15 +166,15 @@ def _ir_sensors(
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def _light_boost(ir, k, boost, rng, spare, clamp):
+def _light_boost(ir, k, boost, rng, clamp):
     """A sensed flash also raises a lateral IR reading: (r + (1 - r) * boost) * (1 + 0.1 N), capped at 1 in
     hevo 0.1's model (JBotEvolver's is not)."""
-    v = (ir[k] + (1.0 - ir[k]) * boost) * (1.0 + 0.1 * normal(rng, spare))
+    v = (ir[k] + (1.0 - ir[k]) * boost) * (1.0 + 0.1 * normal(rng))
     ir[k] = min(1.0, v) if clamp else v
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def _jbot_lights(x, y, th, lights, l0, n_l, light_state, light_used, lrow, ldist, lref, lstd, cone_cos, rng, spare,
+def _jbot_lights(x, y, th, lights, l0, n_l, light_state, light_used, lrow, ldist, lref, lstd, cone_cos, rng,
                  noise, last, reading):  # fmt: skip
     """JBotEvolver's EpuckLightSensor over the lights that are on: sensors at +-90 deg on the body edge, a light
     within 0.14 m and the cone read through the sensor's row of the light table (tables.light_input).  The
@@ -183,7 +195,7 @@ def _jbot_lights(x, y, th, lights, l0, n_l, light_state, light_used, lrow, ldist
                 dy = lights[l0 + li, 1] - (y + ROBOT_RADIUS * sa)
                 d = np.sqrt(dx * dx + dy * dy)
                 if d < reach and (d <= 0.0 or (dx * ca + dy * sa) / d > cone_cos):
-                    z = normal(rng, spare) if noise else 0.0
+                    z = normal(rng) if noise else 0.0
                     res = light_input(ldist, lref[lrow[j]], lstd[lrow[j]], d * 100.0, z)
                     if res == 1.0:
                         light_used[li] = True
@@ -287,7 +299,6 @@ def run_kernel(
         s = ep_sample[e]
         rng = np.empty(1, dtype=np.uint64)
         rng[0] = seeds[s]
-        spare = np.zeros(2)
         prm = params.copy()
         if evo_off >= 0:
             g = genomes[ep_genome[e]]
@@ -300,6 +311,7 @@ def run_kernel(
         trail = np.zeros((lag + 1, 2))
         sv = np.zeros(N_SENSORS)
         vals = np.empty(N_RAYS)
+        rays = np.empty((4, N_RAYS))
         ir = np.empty(4)
         near_buf = np.empty(max_cand, dtype=np.int64)
         program_reset(nodes, prm, fs, ist)
@@ -383,16 +395,16 @@ def run_kernel(
                 hi = cell_start[c + 1]
             _ir_sensors(
                 s, x, y, cos_t, sin_t, rects, lo, hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
-                dist_cm, avg, ref, std, ir_rows, ir_offsets, p, rng, spare, vals, near_buf, ir, rect_door, doors_open,
+                dist_cm, avg, ref, std, ir_rows, ir_offsets, p, rng, vals, rays, near_buf, ir, rect_door, doors_open,
             )  # fmt: skip
             # light flashes: side 0 = left (+90 deg), side 1 = right (-90 deg)
             crossed = p[P_LIGHT_CROSSED] != 0.0
             if jbot_sensors:
                 # EpuckIRSensor updates before EpuckLightSensor: the boost comes from the light sensors' last step
                 if jb_last[0] > 0.0:
-                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, spare, False)
+                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, False)
                 if jb_last[1] > 0.0:
-                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, spare, False)
+                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, False)
                 for li in range(n_l):
                     inband = abs(y - lights[l0 + li, 1]) < p[P_LIGHT_BAND]
                     if light_state[li] == 0 and inband:
@@ -400,7 +412,7 @@ def run_kernel(
                     elif light_state[li] == 1 and not inband:
                         light_state[li] = 2
                 _jbot_lights(x, y, th, lights, l0, n_l, light_state, light_used, lrow, ldist, lref, lstd, cone_cos,
-                             rng, spare, p[P_IR_NOISE] != 0.0, jb_last, jb_read)  # fmt: skip
+                             rng, p[P_IR_NOISE] != 0.0, jb_last, jb_read)  # fmt: skip
                 for side in range(2):  # EpuckLightSensor's fixedvalue: a reading of 1 held for `light_latch` steps
                     if latch[side] < latch_steps and (jb_prev[side] == 1.0 or jb_read[side] == 1.0):
                         latch[side] += 1
@@ -445,9 +457,9 @@ def run_kernel(
                                 latch[side] = latch_steps
                 # IR index 2 = left lateral, 1 = right lateral
                 if sensed0:
-                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, spare, True)
+                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, True)
                 if sensed1:
-                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, spare, True)
+                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, True)
                 for k in range(4):
                     sv[k] = ir[k]
                 for side in range(2):
@@ -495,8 +507,8 @@ def run_kernel(
                 else:
                     ph_invalid[e, phase] += 1
             # --- actuators: move with the previous step's speeds ---
-            vl = vl_prev * (1.0 + wheel_noise * normal(rng, spare))
-            vr = vr_prev * (1.0 + wheel_noise * normal(rng, spare))
+            vl = vl_prev * (1.0 + wheel_noise * normal(rng))
+            vr = vr_prev * (1.0 + wheel_noise * normal(rng))
             vl = min(max(vl, -max_speed), max_speed)
             vr = min(max(vr, -max_speed), max_speed)
             vl_prev = (wheels[0] - 0.5) * 2.0 * max_speed
