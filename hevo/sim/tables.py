@@ -55,6 +55,8 @@ def load_ir_table(path: str | Path | None = None) -> IRTable:
             std[(robot, sensor)] = v
     if avg is None or not ref or set(ref) != set(std):
         raise ValueError(f"{path}: needs one avg row and matching ref/std rows")
+    if len(dist) < 2 or np.any(np.diff(dist) <= 0):
+        raise ValueError(f"{path}: the distances (header d...) must increase")
     keys = sorted(ref)
     return IRTable(
         distances_cm=dist,
