@@ -247,11 +247,12 @@ def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, r
         _fail(str(exc))
     table = Table(title=f"{tree.name}: selected results in {tree.results_dir}")
     _name_column(table, tree.nodes)
-    for col in ("kind", "best solved", "mean solved"):
+    for col in ("kind", "best solved", "on fresh samples", "mean solved"):
         table.add_column(col)
     for r in rows:
         if r.best_solve_rate is not None:
-            table.add_row(r.name, r.kind, f"{100 * r.best_solve_rate:.1f} %", f"{100 * r.mean_solve_rate:.1f} %")
+            fresh = "" if r.fresh_solve_rate is None else f"{100 * r.fresh_solve_rate:.1f} %"
+            table.add_row(r.name, r.kind, f"{100 * r.best_solve_rate:.1f} %", fresh, f"{100 * r.mean_solve_rate:.1f} %")
     Console().print(table)
     console.print(f"{len(evolved)} node(s) evolved in {time.perf_counter() - t_start:.1f} s")
 
@@ -846,6 +847,7 @@ def status(tree_file, as_json, results, runs, generations, population, samples, 
     table.add_column("state", no_wrap=True)
     table.add_column("detail")
     table.add_column("best", justify="right", no_wrap=True)
+    table.add_column("fresh", justify="right", no_wrap=True)
     table.add_column("mean", justify="right", no_wrap=True)
     short = {"evolved-primitive": "primitive", "evolved-arbitrator": "arbitrator"}
     colour = {"done": "green", "running": "cyan", "stale": "yellow", "missing": "red"}
@@ -856,7 +858,7 @@ def status(tree_file, as_json, results, runs, generations, population, samples, 
     for r in rows:
         table.add_row(
             r.name, short.get(r.kind, r.kind), f"[{colour[r.state]}]{r.state}[/]", r.detail, pct(r.best_solve_rate),
-            pct(r.mean_solve_rate),
+            pct(r.fresh_solve_rate), pct(r.mean_solve_rate),
         )  # fmt: skip
     Console().print(table)
 
@@ -881,17 +883,18 @@ def posteval(directory, samples, as_json, threads) -> None:
         click.echo(json.dumps(result))
         return
     table = Table(title=f"{result['node']}: {result['samples_per_config']} samples x {result['configs']} configs")
-    for col in ("run", "generation", "solve rate", "fitness mean ± sd"):
+    for col in ("run", "generation", "solve rate", "fitness mean ± sd", "fresh samples"):
         table.add_column(col, justify="right")
     for s in result["runs"]:
         table.add_row(
             str(s["run"]), str(s["generation"]), f"{100 * s['solve_rate']:.1f} %",
-            f"{s['fitness_mean']:.3f} ± {s['fitness_sd']:.3f}",
+            f"{s['fitness_mean']:.3f} ± {s['fitness_sd']:.3f}", f"{100 * s['fresh_solve_rate']:.1f} %",
         )  # fmt: skip
     Console().print(table)
     click.echo(
-        f"best run {result['best_run']}: {100 * result['best_solve_rate']:.1f} % solved; "
-        f"mean over runs {100 * result['mean_solve_rate']:.1f} %"
+        f"best run {result['best_run']}: {100 * result['best_solve_rate']:.1f} % solved "
+        f"({100 * result['fresh_best_solve_rate']:.1f} % on fresh samples); "
+        f"mean over runs {100 * result['mean_solve_rate']:.1f} % ({100 * result['fresh_mean_solve_rate']:.1f} %)"
     )
 
 

@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from hevo.sim.world import ACTUATORS, CLEAN_ACTUATOR, MAX_PHASES, SENSORS
 from hevo.tasks import TASKS, Task
-from hevo.tasks.maze import MazeFileError
+from hevo.tasks.maze import MazeFileError, is_maze_file, split_entry
 
 
 class ConfigError(Exception):
@@ -186,11 +186,36 @@ class NodeConfig(_Strict):
     def digest(self) -> str:
         """Hash of everything that shapes a run's generations (not how many generations or runs)."""
         d = self.resolved(for_digest=True)
+        if "mazes" in d["task_options"]:  # a maze file counts by its content, not by where it lies
+            d["task_options"]["mazes"] = [_maze_digest(e) for e in d["task_options"]["mazes"]]
         d["evolution"] = {k: v for k, v in d["evolution"].items() if k not in ("generations", "runs")}
         d.pop("posteval")
         if d["start_from"] is None:
             d.pop("start_from")  # keeps the digests of results evolved before incremental evolution existed
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _maze_digest(entry: str) -> str:
+    name, k = split_entry(entry)
+    if not is_maze_file(name):
+        return entry
+    content = hashlib.sha256(Path(name).read_bytes()).hexdigest()[:16]
+    return f"{Path(name).name}#{content}" + (f":{k}" if k else "")
+
+
+def anchor_mazes(data: dict, base: Path) -> dict:
+    """The `task_options.mazes` file entries of a node's raw data made absolute from `base`, the folder of the
+    file that names them (so a tree or node file works from any current directory)."""
+    opts = data.get("task_options")
+    if not isinstance(opts, dict) or not isinstance(opts.get("mazes"), list):
+        return data
+    out = []
+    for e in opts["mazes"]:
+        name, k = split_entry(e) if isinstance(e, str) else (e, "")
+        if isinstance(name, str) and is_maze_file(name) and not Path(name).is_absolute():
+            e = str((base / name).resolve()) + (f":{k}" if k else "")
+        out.append(e)
+    return {**data, "task_options": {**opts, "mazes": out}}
 
 
 class _DuplicateKey(Exception):
@@ -219,25 +244,71 @@ def _line_map(node: yaml.Node, path: tuple = (), out: dict | None = None) -> dic
     return out
 
 
+MAX_YAML_BYTES = 1 << 20  # a tree or node file is a few kilobytes
+MAX_YAML_VALUES = 100_000  # values after alias expansion: aliases cannot make a small file huge
+MAX_YAML_DEPTH = 64
+
+
+def _expanded_size(root: yaml.Node) -> tuple[int, int]:
+    """(values after alias expansion, nesting depth) of a composed document, without expanding it: a shared
+    (aliased) node is sized once."""
+    size: dict[int, tuple[int, int]] = {}
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        if id(node) in size:
+            continue
+        kids = []
+        if isinstance(node, yaml.MappingNode):
+            kids = [x for kv in node.value for x in kv]
+        elif isinstance(node, yaml.SequenceNode):
+            kids = list(node.value)
+        if not done:
+            stack.append((node, True))
+            stack.extend((k, False) for k in kids if id(k) not in size)
+            continue
+        n = 1 + sum(size[id(k)][0] for k in kids)
+        d = 1 + max((size[id(k)][1] for k in kids), default=0)
+        size[id(node)] = (min(n, MAX_YAML_VALUES + 1), d)
+    return size[id(root)]
+
+
 def read_yaml(path: str | Path) -> tuple[Any, dict[tuple, int]]:
+    """A YAML file's data and the line of every key path, bounded in size, alias expansion and depth so that no
+    file can hang or exhaust the reader; every problem is a ConfigError naming the file."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        raw = p.read_bytes()
     except FileNotFoundError:
         raise ConfigError(f"{p}: no such file") from None
     except IsADirectoryError:
         raise ConfigError(f"{p}: a directory, expected a YAML file") from None
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read ({exc.strerror})") from None
+    if len(raw) > MAX_YAML_BYTES:
+        raise ConfigError(f"{p}: {len(raw)} bytes; a tree or node file is far smaller (at most {MAX_YAML_BYTES})")
+    try:
+        text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise ConfigError(f"{p}: not a text file (expected YAML in UTF-8)") from None
+    if "\x00" in text:
+        raise ConfigError(f"{p}: not a text file (NUL bytes; expected YAML in UTF-8)")
     try:
-        data = yaml.safe_load(text)
         root = yaml.compose(text, Loader=yaml.SafeLoader)
+        if root is not None:
+            values, depth = _expanded_size(root)
+            if values > MAX_YAML_VALUES:
+                raise ConfigError(f"{p}: expands to more than {MAX_YAML_VALUES} values (through aliases); a tree "
+                                  "or node file has far fewer")  # fmt: skip
+            if depth > MAX_YAML_DEPTH:
+                raise ConfigError(f"{p}: nested {depth} levels deep; a tree or node file needs a few")
+        data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}" if mark else ""
         raise ConfigError(f"{p}{where}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    except RecursionError:
+        raise ConfigError(f"{p}: nested too deeply to read; a tree or node file needs a few levels") from None
     try:
         lines = _line_map(root) if root is not None else {}
     except _DuplicateKey as dup:
@@ -279,8 +350,10 @@ def load_node(path: str | Path) -> NodeConfig:
     data, lines = read_yaml(p)
     if not isinstance(data, dict):
         raise ConfigError(f"{p}: expected a mapping of keys (name, task, inputs, ...) at the top level")
+    if "nodes" in data and "root" in data:
+        raise ConfigError(f"{p}: this is a tree file (it has `nodes:` and `root:`); expected a node file")
     try:
-        node = NodeConfig.model_validate(data)
+        node = NodeConfig.model_validate(anchor_mazes(data, p.parent))
     except ValidationError as exc:
         raise ConfigError(format_errors(p, exc, lines)) from None
     if node.start_from is not None:

@@ -19,8 +19,8 @@ from hevo.sim.world import SampleBatch
 from hevo.tasks import Task
 from hevo.tasks.fitness import f_derived
 
-# spawn-key purposes
-SAMPLES, GA, INIT, POSTEVAL = 0, 1, 2, 3
+# spawn-key purposes: POSTEVAL selects each node's run, FRESH reports it (never selected on)
+SAMPLES, GA, INIT, POSTEVAL, FRESH = 0, 1, 2, 3, 4
 
 
 def keyed(seed: int, *key: int) -> np.random.SeedSequence:
@@ -56,13 +56,16 @@ def generation_samples(subject: Subject, run: int, generation: int) -> SampleBat
     return task.samples(seeds, [cfgs[k % len(cfgs)] for k in range(n)])
 
 
-def posteval_samples(subject: Subject, per_config: int) -> SampleBatch:
-    """`per_config` samples of every environment configuration; the same for every run of the node."""
+def posteval_samples(subject: Subject, per_config: int, fresh: bool = False) -> SampleBatch:
+    """`per_config` samples of every environment configuration; the same for every run of the node.  The
+    `fresh` set draws the same configurations from another stream: the figures reported for a selected run
+    come from samples it was not selected on."""
     seed = subject.config.evolution.seed
     task = subject.task
     cfgs = [c for c in task.posteval_configs for _ in range(per_config)]
     idx = [k for _ in task.posteval_configs for k in range(per_config)]
-    return task.samples([keyed(seed, POSTEVAL, c, k) for c, k in zip(cfgs, idx, strict=True)], cfgs)
+    purpose = FRESH if fresh else POSTEVAL
+    return task.samples([keyed(seed, purpose, c, k) for c, k in zip(cfgs, idx, strict=True)], cfgs)
 
 
 @dataclass

@@ -67,8 +67,9 @@ class NodeStatus:
     kind: str
     state: str
     detail: str
-    best_solve_rate: float | None
+    best_solve_rate: float | None  # the selected run, on the samples it was selected on
     mean_solve_rate: float | None
+    fresh_solve_rate: float | None = None  # the selected run on fresh samples (results from hevo >= 0.2)
 
 
 class Resolver:
@@ -175,12 +176,14 @@ class Resolver:
             res, target = self._other(name)
             st = res.status(target)
             detail = f"{target} of {spec.tree}"
-            return NodeStatus(name, "reference", st.state, detail, st.best_solve_rate, st.mean_solve_rate)
+            return NodeStatus(
+                name, "reference", st.state, detail, st.best_solve_rate, st.mean_solve_rate, st.fresh_solve_rate
+            )
         r = read_result(self.tree, name)
         key = self.key(name)
         if r is not None and key is not None and r["key"] == key:
             return NodeStatus(name, spec.kind, DONE, f"run {r['run']}, generation {r['generation']}",
-                              r["best_solve_rate"], r["mean_solve_rate"])  # fmt: skip
+                              r["best_solve_rate"], r["mean_solve_rate"], r.get("fresh_solve_rate"))  # fmt: skip
         best = r["best_solve_rate"] if r else None
         mean = r["mean_solve_rate"] if r else None
         if key is None:
@@ -282,6 +285,7 @@ def select_node(res: Resolver, name: str) -> dict:
         "generation": states[best].generation,
         "best_solve_rate": pe["best_solve_rate"],
         "mean_solve_rate": pe["mean_solve_rate"],
+        "fresh_solve_rate": pe["fresh_best_solve_rate"],
         "posteval": pe,
         "evolution_seconds": round(float(sum(s.history["seconds"].sum() for s in states)), 1),
         "history": {k: [np.round(s.history[k], 6).tolist() for s in states] for k in ("best", "mean")},

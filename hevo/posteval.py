@@ -23,6 +23,8 @@ class RunScore:
     per_config_solve_rate: list[float]
     per_config_fitness: list[float]
     crossings_mean: float
+    fresh_solve_rate: float  # on the fresh samples, which selection never sees
+    fresh_fitness_mean: float
 
 
 def load_node_dir(out: Path) -> NodeConfig:
@@ -44,7 +46,9 @@ def posteval(out: Path, samples: int | None = None) -> dict:
 
 
 def posteval_subject(subject: Subject, out: Path, samples: int | None = None, runs: list[int] | None = None) -> dict:
-    """Score `runs` (default: every finished-or-not run in `out`); write OUT/posteval.json and return it."""
+    """Score `runs` (default: every finished-or-not run in `out`) on the post-evaluation samples, select the
+    best, and score every run again on a fresh set of as many samples from another stream (the figures to
+    report: paper §4's post-evaluation, without the selection's optimism); write OUT/posteval.json."""
     node, task = subject.config, subject.task
     per_config = samples if samples is not None else node.posteval.samples
     if runs is None:
@@ -55,6 +59,7 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None, ru
     states = [load_run(out, r) for r in runs]
     genomes = np.stack([s.best_genome for s in states])
     ev = evaluate(subject, genomes, batch)
+    fresh = evaluate(subject, genomes, posteval_samples(subject, per_config, fresh=True))
     scores = []
     for i, (r, s) in enumerate(zip(runs, states, strict=True)):
         per_cfg = [float(ev.solved[i, batch.cfg == c].mean()) for c in task.posteval_configs]
@@ -69,6 +74,8 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None, ru
                 per_config_solve_rate=per_cfg,
                 per_config_fitness=per_cfg_fit,
                 crossings_mean=float(ev.outcomes.crossings[i * batch.size : (i + 1) * batch.size].mean()),
+                fresh_solve_rate=float(fresh.solved[i].mean()),
+                fresh_fitness_mean=float(fresh.fitness[i].mean()),
             )
         )
     if task.select_by == "fitness":
@@ -88,6 +95,9 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None, ru
         "mean_solve_rate": float(np.mean([s.solve_rate for s in scores])),
         "best_fitness": best.fitness_mean,
         "mean_fitness": float(np.mean([s.fitness_mean for s in scores])),
+        "fresh_best_solve_rate": best.fresh_solve_rate,
+        "fresh_mean_solve_rate": float(np.mean([s.fresh_solve_rate for s in scores])),
+        "fresh_best_fitness": best.fresh_fitness_mean,
     }
     atomic_write(out / "posteval.json", (json.dumps(result, indent=2) + "\n").encode())
     return result

@@ -13,7 +13,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from hevo.config import MAX_NAME, NAME, ConfigError, NodeConfig, format_errors, read_yaml
+from hevo.config import MAX_NAME, NAME, ConfigError, NodeConfig, anchor_mazes, format_errors, read_yaml
 from hevo.preprogrammed import BEHAVIOURS, Behaviour, behaviour_from
 from hevo.tasks.maze import MazeFileError
 
@@ -179,7 +179,7 @@ def load_tree(path: str | Path, _seen: tuple[Path, ...] = ()) -> Tree:
             elif kind == "reference":
                 spec = ReferenceConfig.model_validate(body)
             else:
-                spec = NodeConfig.model_validate(_deep_merge(head.defaults, body))
+                spec = NodeConfig.model_validate(anchor_mazes(_deep_merge(head.defaults, body), p.parent))
                 try:
                     spec.make_task()
                 except ValidationError as exc:

@@ -4,6 +4,7 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -86,6 +87,22 @@ def test_evolve_then_posteval_json(tmp_path):
     data = json.loads(res.output)
     assert data["samples_per_config"] == 3 and data["configs"] == 4
     assert 0.0 <= data["runs"][0]["solve_rate"] <= 1.0
+    assert 0.0 <= data["fresh_best_solve_rate"] <= 1.0
+    assert data["fresh_best_solve_rate"] == data["runs"][data["best_run"]]["fresh_solve_rate"]
+
+
+def test_fresh_samples_come_from_another_seed_than_selection_and_training(tmp_path):
+    from hevo.evaluate import Subject, generation_samples, posteval_samples
+
+    p = tmp_path / "n.yaml"
+    p.write_text(GOOD)
+    subject = Subject.primitive(load_node(p))
+    select = posteval_samples(subject, 5)
+    fresh = posteval_samples(subject, 5, fresh=True)
+    assert list(fresh.cfg) == list(select.cfg)  # the same configurations, as many of each
+    train = {int(s) for g in range(3) for s in generation_samples(subject, 0, g).seeds}
+    assert not set(map(int, fresh.seeds)) & (set(map(int, select.seeds)) | train)
+    assert not np.array_equal(fresh.start, select.start) or not np.array_equal(fresh.seeds, select.seeds)
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "examples" / "primitives").glob("*.yaml")))

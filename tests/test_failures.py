@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hevo.pipeline import read_result
+from hevo.evaluate import evaluate, posteval_samples
+from hevo.pipeline import Resolver, read_result
 from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
 from hevo.tree import load_tree
 
@@ -45,6 +46,14 @@ def test_handoff_counts_back_to_the_choice_held_at_the_phase_start_or_on_to_the_
     assert handoff(chosen, {0}, 0, 2) == 0
 
 
+def own_posteval(tree: Path, name: str) -> np.ndarray:
+    """The node's selected genome post-evaluated now, on its own post-evaluation samples (the figure stored in a
+    result can come from an older noise generator: the same distribution, other draws)."""
+    subject = Resolver(load_tree(tree)).subject(name)
+    genome = np.asarray(read_result(load_tree(tree), name)["genome"])[None, :]
+    return evaluate(subject, genome, posteval_samples(subject, subject.config.posteval.samples)).solved
+
+
 def test_the_tool_finds_as_many_failures_as_the_shipped_rescue_tree_post_evaluates():
     tree = ROOT / "examples/rescue/tree.yaml"
     ran = _failures(tree)
@@ -52,7 +61,8 @@ def test_the_tool_finds_as_many_failures_as_the_shipped_rescue_tree_post_evaluat
     out = ran.stdout
     m = re.search(r"(\d+) post-evaluation samples, ([\d.]+)% solved", out)
     n, rate = int(m.group(1)), float(m.group(2)) / 100
-    assert abs(rate - read_result(load_tree(tree), "rescue")["best_solve_rate"]) < 1e-9 + 0.0005
+    solved = own_posteval(tree, "rescue")
+    assert n == solved.size and abs(rate - solved.mean()) < 1e-9 + 0.0005
     fails = int(re.search(r"(\d+) failures", out).group(1))
     assert fails == round(n * (1 - rate))
     counted = [int(v) for v in re.findall(r"^\s+(\d+)\s+(?:room|maze|return)\s", out, re.M)]
@@ -74,7 +84,7 @@ def test_handed_reproduces_the_own_post_evaluation_and_adds_a_row_per_option_set
     ]  # fmt: skip
     assert all(0.0 <= float(r) <= 100.0 for r, _, _ in rows)
     # on its own task, the node's own post-evaluation samples: its recorded solve rate
-    own = 100 * read_result(load_tree(tree), "solve-maze")["best_solve_rate"]
+    own = 100 * own_posteval(tree, "solve-maze").mean()
     assert abs(float(rows[0][0]) - own) <= 0.05 + 1e-9
 
 

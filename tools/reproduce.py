@@ -7,7 +7,8 @@
 `shipped` evolves whatever in examples/*/tree.yaml is missing or stale, into the examples' own `trained/`
 directories (so the committed results are what the report shows); other scales write their results under
 runs/reproduce-SCALE/ and leave the examples untouched.  For each experiment the report gives every node's
-post-evaluation (best and mean over runs, runs above 80 % and 89 %), the paper's figures where its text gives
+post-evaluation (best and mean over runs, runs above 80 % and 89 %; the best run again on fresh samples it
+was not selected on), the paper's figures where its text gives
 them, the rescue's break-down by sub-task, the cleaning fitness per dust configuration and crossings, and the
 evolution wall time on this machine; plus fitness trajectories (like Fig. 5), box plots (like Fig. 9) and a
 few post-evaluation trajectories in their arena.
@@ -107,16 +108,27 @@ def node_rows(tree: Tree, res: Resolver) -> list[dict]:
             "runs": len(runs), "best_fitness": r["posteval"].get("best_fitness", float(fits.max())),
             "mean_fitness": float(fits.mean()), "sd_fitness": float(fits.std()), "seconds": run_seconds(res, name, r),
             "selected": r["run"], "history": r["history"], "rates": rates, "fits": fits,
-            "select_by": r["posteval"].get("select_by", "solve_rate"),
+            "select_by": r["posteval"].get("select_by", "solve_rate"), "fresh": fresh_rate(tree, res, name, r),
         })  # fmt: skip
     return rows
 
 
+def fresh_rate(tree: Tree, res: Resolver, name: str, result: dict) -> float:
+    """The selected run's solve rate on fresh samples: from the result file (hevo >= 0.2 scores it when it
+    selects), else its genome scored here on the fresh set, as many samples as the selection had."""
+    if result.get("fresh_solve_rate") is not None:
+        return float(result["fresh_solve_rate"])
+    subject = res.subject(name)
+    batch = posteval_samples(subject, result["posteval"]["samples_per_config"], fresh=True)
+    ev = evaluate(subject, np.asarray(result["genome"])[None, :], batch)
+    return float(ev.solved.mean())
+
+
 def root_outcomes(tree: Tree, res: Resolver, record: int):
-    """The selected controller of the root on the root's post-evaluation samples."""
+    """The selected controller of the root on fresh samples (as many as its post-evaluation's)."""
     spec = tree.nodes[tree.root]
     subject = Subject(spec, spec.make_task(), res.program())
-    batch = posteval_samples(subject, spec.posteval.samples)
+    batch = posteval_samples(subject, spec.posteval.samples, fresh=True)
     ev = evaluate(subject, np.zeros((1, 0)), batch, record=record)
     return subject, batch, ev
 
@@ -165,20 +177,20 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
     md.append(f"\n## {name}\n")
     md.append(f"Tree: `examples/{name}/tree.yaml` (root `{tree.root}`).\n")
     md.append("| node | kind | task | runs × generations × genomes × samples | best solved (95 % interval) | "
-              "mean ± sd solved | runs ≥ 80 % | runs > 89 % | fitness best / mean | evolution wall time | "
-              "paper |")  # fmt: skip
-    md.append("|---|---|---|---|---|---|---|---|---|---|---|")
+              "best on fresh samples | mean ± sd solved | runs ≥ 80 % | runs > 89 % | fitness best / mean | "
+              "evolution wall time | paper |")  # fmt: skip
+    md.append("|---|---|---|---|---|---|---|---|---|---|---|---|")
     total = 0.0
     for r in rows:
         paper = PAPER.get(name, {}).get(r["node"], "")
         if "best" not in r:
-            md.append(f"| {r['node']} | {r['kind']} | {r['detail']} | | | | | | | | {paper} |")
+            md.append(f"| {r['node']} | {r['kind']} | {r['detail']} | | | | | | | | | {paper} |")
             continue
         total += r["seconds"] or 0.0
         secs = "—" if r["seconds"] is None else f"{r['seconds'] / 60:.1f} min"
         md.append(
             f"| {r['node']} | {r['kind']} | {r['task']} | {r['scale']} | "
-            f"{pct(r['best'])} ({interval(r['best_interval'])}) | "
+            f"{pct(r['best'])} ({interval(r['best_interval'])}) | {pct(r['fresh'])} | "
             f"{pct(r['mean'])} ± {100 * r['sd']:.1f} | {r['above80']} / {r['runs']} | {r['above89']} / {r['runs']} | "
             f"{r['best_fitness']:.2f} / {r['mean_fitness']:.2f} | {secs} | {paper} |"
         )
@@ -208,7 +220,7 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
         left = float((out.phase >= 1).mean())
         found = float((out.phase >= 2).mean())
         done = float((out.status == REACHED_GOAL).mean())
-        md.append(f"Selected controller on {batch.size} post-evaluation samples: left the room {pct(left)}, "
+        md.append(f"Selected controller on {batch.size} fresh samples: left the room {pct(left)}, "
                   f"found the teammate {pct(found)}, brought it back (whole task) {pct(done)}.\n")  # fmt: skip
         extra = {"left_room": left, "found_teammate": found, "completed": done}
     if subject.task.select_by == "fitness":  # cleaning: fitness per dust configuration (Fig. 9)
@@ -228,7 +240,7 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
         if idx.size:
             pick.append(int(idx[0]))
     plots.arena(batch, ev.recording.poses, pick, images / f"{name}-trajectories.png",
-                f"{name}: selected controller, post-evaluation samples")  # fmt: skip
+                f"{name}: selected controller, fresh samples")  # fmt: skip
     md.append(f"![fitness trajectories]({images.name}/{name}-fitness.png)\n")
     md.append(f"![post-evaluation of every run]({images.name}/{name}-solve-rates.png)\n")
     md.append(f"![trajectories]({images.name}/{name}-trajectories.png)\n")
@@ -273,7 +285,9 @@ def main() -> None:
         f"Machine: {platform.machine()}, {platform.system()}, {__import__('os').cpu_count()} cores, "
         f"Python {platform.python_version()}. Solve rates are over the post-evaluation samples of each node's "
         "own task (every configuration: light combinations, arms, dust rates); a node's selected run is the "
-        "best by solve rate (cleaning: by fitness).",
+        'best by solve rate (cleaning: by fitness). "Best on fresh samples" scores that run again on as many '
+        "samples drawn from another seed, which selection never saw: the figure to set beside the paper's; the "
+        "root's break-down and trajectories are on fresh samples too.",
     ]
     summary = {}
     for n, tree in trees.items():

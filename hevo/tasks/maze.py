@@ -85,10 +85,27 @@ def _union(spans: list[tuple[float, float]]) -> list[tuple[float, float]]:
     return [(a, b) for a, b in out]
 
 
+MAX_MAZE_BYTES = 1 << 20
+MAX_CELL = 1000  # cell coordinates, in cells (300 m)
+
+
+def is_maze_file(name: str) -> bool:
+    """Whether a `mazes` entry names a file (a .txt path) rather than a shipped maze."""
+    return name.endswith(".txt")
+
+
+def split_entry(entry: str) -> tuple[str, str]:
+    """`NAME:K` -> (NAME, "K"); an entry without a path index -> (entry, "")."""
+    name, _, k = entry.rpartition(":")
+    return (name, k) if name and k.isdigit() else (entry, "")
+
+
 def maze_path(name: str) -> Path:
-    """A shipped maze (`tmaze0`) or a file path."""
+    """A shipped maze (`tmaze0`) or a file path (made absolute from the node or tree file by hevo.config)."""
     p = Path(name)
-    if p.suffix == ".txt" and p.exists():
+    if is_maze_file(name):
+        if not p.is_file():
+            raise MazeFileError(f"{name}: no such maze file")
         return p
     shipped = resources.files("hevo.data").joinpath("mazes", f"{name}.txt")
     if shipped.is_file():
@@ -103,8 +120,15 @@ def shipped_mazes() -> list[str]:
 
 def load_maze(name: str) -> Maze:
     path = maze_path(name)
+    raw = path.read_bytes()
+    if len(raw) > MAX_MAZE_BYTES:
+        raise MazeFileError(f"{path}: {len(raw)} bytes; a maze file is far smaller (at most {MAX_MAZE_BYTES})")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise MazeFileError(f"{path}: not a text file (expected a maze file in UTF-8, docs/mazes.md)") from None
     cells, walls, paths, lights, buttons = [], [], [], [], []
-    for lineno, line in enumerate(path.read_text().splitlines(), 1):
+    for lineno, line in enumerate(text.splitlines(), 1):
         line = line.strip()
         if not line or line.startswith("#"):
             continue
@@ -113,16 +137,21 @@ def load_maze(name: str) -> Maze:
             if kind == "W":
                 if len(f) != 6:
                     raise ValueError("expected W;x;y;top;right;bottom;left")
-                cells.append((int(f[0]), int(f[1])))
+                x, y = int(f[0]), int(f[1])
+                if abs(x) > MAX_CELL or abs(y) > MAX_CELL:
+                    raise ValueError(f"cell ({x}, {y}) lies beyond {MAX_CELL} cells from the origin")
+                if (x, y) in cells:
+                    raise ValueError(f"cell ({x}, {y}) is given twice (first at W line {cells.index((x, y))})")
+                cells.append((x, y))
                 walls.append(tuple(int(v) != 0 for v in f[2:]))
             elif kind == "S":
                 paths.append(tuple(int(v) for v in f))
             elif kind == "L":
-                lights.append((float(f[0]), float(f[1]), frozenset(int(v) for v in f[2:])))
+                lights.append((_coord(f[0]), _coord(f[1]), frozenset(int(v) for v in f[2:])))
             elif kind == "B":
                 if len(f) != 6:
                     raise ValueError("expected B;x;y;top;right;bottom;left")
-                buttons.append((float(f[0]), float(f[1]), tuple(int(v) != 0 for v in f[2:])))
+                buttons.append((_coord(f[0]), _coord(f[1]), tuple(int(v) != 0 for v in f[2:])))
             else:
                 raise ValueError(f"unknown line kind {kind!r} (expected W, S, L or B)")
         except ValueError as exc:
@@ -130,9 +159,14 @@ def load_maze(name: str) -> Maze:
     if not cells:
         raise MazeFileError(f"{path}: no W lines (cells)")
     n = len(cells)
-    for p in paths:
+    for k, p in enumerate(paths):
         if len(p) < 2 or any(i < 0 or i >= n for i in p):
             raise MazeFileError(f"{path}: path {p} must list at least 2 cells among 0..{n - 1}")
+        if p[0] == p[-1]:
+            raise MazeFileError(f"{path}: path {k} starts where it ends (cell {p[0]}): there is nothing to solve")
+        for a, b in zip(p[:-1], p[1:], strict=True):
+            if problem := _step_problem(cells, walls, a, b):
+                raise MazeFileError(f"{path}: path {k} goes from cell {a} to cell {b}, which {problem}")
     return Maze(
         path.stem,
         np.array(cells, dtype=np.int64),
@@ -141,6 +175,27 @@ def load_maze(name: str) -> Maze:
         tuple(lights),
         tuple(buttons),
     )
+
+
+def _coord(v: str) -> float:
+    x = float(v)
+    if not np.isfinite(x) or abs(x) > MAX_CELL:
+        raise ValueError(f"coordinate {v.strip()} must be a finite number of cells within {MAX_CELL} of the origin")
+    return x
+
+
+_DIRS = {(0, 1): (0, 2), (1, 0): (1, 3), (0, -1): (2, 0), (-1, 0): (3, 1)}  # step -> (wall leaving, wall entering)
+
+
+def _step_problem(cells: list, walls: list, a: int, b: int) -> str | None:
+    """Why the robot cannot drive from cell a to cell b of a path (None: it can)."""
+    d = (cells[b][0] - cells[a][0], cells[b][1] - cells[a][1])
+    if d not in _DIRS:
+        return "is not its neighbour"
+    out, into = _DIRS[d]
+    if walls[a][out] or walls[b][into]:
+        return "a wall separates"
+    return None
 
 
 @dataclass(frozen=True)
@@ -155,9 +210,7 @@ def maze_configs(names: list[str], mirror: bool = False) -> list[MazeConfig]:
     """One configuration per path of each maze; `NAME:K` takes only path K (0-based) of maze NAME."""
     out = []
     for entry in names:
-        name, _, k = entry.rpartition(":")
-        if not (name and k.isdigit()):
-            name, k = entry, ""
+        name, k = split_entry(entry)
         m = load_maze(name)
         if not m.paths:
             raise MazeFileError(f"maze {name!r} has no S line (sample path), so it cannot define a maze task")
