@@ -131,3 +131,78 @@ def test_an_option_left_at_its_old_default_keeps_the_digest(tmp_path):
     assert digest("task_options: {side_openings: neutral}\n") == plain
     assert digest("task_options: {side_openings: wrong}\n") != plain
     assert digest("task_options: {end_on_collision: false}\n") != plain
+
+
+MAZE = (ROOT / "hevo/data/mazes/leftturn0.txt").read_text()
+
+
+@pytest.mark.parametrize(
+    "maze, pattern",
+    [
+        (MAZE.replace("S;0;1;2;3", "S;0;1;2;0"), r"path 0 starts where it ends"),
+        (MAZE.replace("S;0;1;2;3", "S;0;2;3"), r"path 0 goes from cell 0 to cell 2, which is not its neighbour"),
+        (MAZE.replace("W;0;-4;1;1;0;0", "W;0;-4;1;1;1;0"), r"from cell 0 to cell 1, which a wall separates"),
+        (MAZE.replace("W;-2;-4;1;0;1;1", "W;-2;-4;1;0;1;1\nW;-2;-4;1;0;1;1"), r"cell \(-2, -4\) is given twice"),
+        (MAZE + "\nL;1e30;0;0\n", r"coordinate 1e30 must be a finite number"),
+        (MAZE + "\nL;nan;0;0\n", r"coordinate nan must be a finite number"),
+        (MAZE.replace("W;0;-5;", "W;5000;-5;"), r"beyond 1000 cells"),
+    ],
+)
+def test_invalid_maze_files_are_refused_with_the_line_or_path(tmp_path, maze, pattern):
+    (tmp_path / "bad.txt").write_text(maze)
+    p = tmp_path / "node.yaml"
+    p.write_text(GOOD.replace("task: follow-wall", "task: turn-left") + "task_options: {mazes: [bad.txt]}\n")
+    with pytest.raises(ConfigError) as err:
+        load_node(p)
+    assert re.search(pattern, str(err.value)), str(err.value)
+
+
+def test_a_binary_maze_file_is_named_as_such(tmp_path):
+    (tmp_path / "bad.txt").write_bytes("W;0;0;1;1;1;1\n".encode("utf-16"))
+    p = tmp_path / "node.yaml"
+    p.write_text(GOOD.replace("task: follow-wall", "task: turn-left") + "task_options: {mazes: [bad.txt]}\n")
+    with pytest.raises(ConfigError, match="not a text file"):
+        load_node(p)
+
+
+def test_maze_files_resolve_from_the_node_file_and_count_by_content(tmp_path, monkeypatch):
+    sub = tmp_path / "nodes"
+    sub.mkdir()
+    (sub / "mine.txt").write_text(MAZE)
+    p = sub / "node.yaml"
+    p.write_text(GOOD.replace("task: follow-wall", "task: turn-left") + "task_options: {mazes: [mine.txt]}\n")
+    monkeypatch.chdir(tmp_path)  # not where the maze file is
+    node = load_node(p)
+    before = node.digest()
+    (sub / "mine.txt").write_text(MAZE.replace("W;-2;-4;1;0;1;1", "W;-2;-4;1;0;1;0"))
+    assert load_node(p).digest() != before  # an edited maze file is a different task
+    (sub / "elsewhere").mkdir()
+    moved = sub / "elsewhere" / "node.yaml"
+    (sub / "elsewhere" / "mine.txt").write_text((sub / "mine.txt").read_text())
+    moved.write_text(p.read_text())
+    assert load_node(moved).digest() == load_node(p).digest()  # the same content anywhere: the same digest
+
+
+@pytest.mark.parametrize(
+    "text, pattern",
+    [
+        (
+            "a: &a [x,x,x,x,x,x,x,x,x,x]\n"
+            + "".join(f"{n}: &{n} [{','.join(['*' + p] * 10)}]\n" for p, n in zip("abcdefgh", "bcdefghi", strict=True)),
+            r"expands to more than 100000 values",
+        ),  # fmt: skip
+        ("a: " + "[" * 5000 + "]" * 5000 + "\n", r"nested too deeply|nested \d+ levels deep"),
+        ("a: " + "[" * 80 + "]" * 80 + "\n", r"nested \d+ levels deep"),
+        ("name: fw\x00\n", r"not a text file"),
+    ],
+)
+def test_yaml_reading_is_bounded(tmp_path, text, pattern):
+    p = tmp_path / "node.yaml"
+    p.write_text(text)
+    with pytest.raises(ConfigError, match=pattern):
+        load_node(p)
+
+
+def test_a_tree_file_given_where_a_node_file_is_expected_says_so():
+    with pytest.raises(ConfigError, match="this is a tree file"):
+        load_node(ROOT / "examples/tmaze-hybrid/tree.yaml")
