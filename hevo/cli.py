@@ -259,31 +259,33 @@ def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, r
 
 def _evolve_node(config: str, over: dict, out: str | None) -> None:
     from hevo.evaluate import Subject
-    from hevo.evolve import evolve_run, prepare_output
+    from hevo.evolve import check_writable, evolve_run, load_run, prepare_output, run_lock
 
     try:
         node = _with_overrides(load_node(config), config, **over)
         out_dir = Path(out) if out else Path("runs") / node.name
+        check_writable(out_dir, "checkpoints")
         prepare_output(node, out_dir)
         subject = Subject.primitive(node)
+        ev = node.evolution
+        states = [load_run(out_dir, r, ev.population, subject.genome_length) for r in range(ev.runs)]
     except ConfigError as exc:
         _fail(str(exc))
-    ev = node.evolution
     console.print(
         f"[bold]{node.name}[/]: task {node.task}, {len(node.inputs)}-{node.hidden}-2 CTRNN, {ev.runs} runs x "
         f"{ev.generations} generations, {ev.population} genomes x {ev.samples} samples -> {out_dir}"
     )
     t_start = time.perf_counter()
-    from hevo.evolve import load_run
-
-    done = [s is not None and s.generation >= ev.generations for s in (load_run(out_dir, r) for r in range(ev.runs))]
-    if all(done):
+    if all(s is not None and s.generation >= ev.generations for s in states):
         console.print(f"every run has finished its {ev.generations} generations already; next: hevo posteval {out_dir}")
         return
-    with Progress(*_progress_columns(), console=console, transient=False) as bar:
-        report = _reporter(bar, node)
-        for r in range(ev.runs):
-            evolve_run(subject, r, out_dir, progress=report)
+    try:
+        with run_lock(out_dir), Progress(*_progress_columns(), console=console, transient=False) as bar:
+            report = _reporter(bar, node)
+            for r in range(ev.runs):
+                evolve_run(subject, r, out_dir, progress=report)
+    except ConfigError as exc:
+        _fail(str(exc))
     console.print(f"done in {time.perf_counter() - t_start:.1f} s; next: hevo posteval {out_dir}")
 
 

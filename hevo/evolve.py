@@ -16,8 +16,12 @@ from __future__ import annotations
 import io
 import json
 import os
+import shutil
+import sys
 import time
-from collections.abc import Callable
+import zipfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +33,11 @@ from hevo.evaluate import GA, INIT, Subject, evaluate, generation_samples, keyed
 from hevo.ga import initial_population, next_generation, seeded_population
 
 HISTORY_FIELDS = ("best", "mean", "worst", "steps", "seconds")
+CHECKPOINT_KEYS = ("generation", "population", "best_genome", "best_fitness", *(f"history_{k}" for k in HISTORY_FIELDS))
+
+
+class CheckpointError(ConfigError):
+    """A checkpoint that cannot be trusted: unreadable, incomplete, or not this node's."""
 
 
 def atomic_write(path: Path, data: bytes) -> None:
@@ -59,6 +68,53 @@ def remove_orphans(d: Path) -> None:
             tmp.unlink(missing_ok=True)
 
 
+MIN_FREE_BYTES = 16 << 20  # a node's checkpoints and results take far less; below this a disk is full
+
+
+def check_writable(d: Path, what: str) -> None:
+    """Fail now, not after hours of evolution, if `what` cannot be written into `d`."""
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        probe = d / f".hevo-probe.tmp{os.getpid()}"
+        probe.write_bytes(b"probe")
+        probe.unlink()
+        free = shutil.disk_usage(d).free
+    except OSError as exc:
+        raise ConfigError(f"{d}: cannot write {what} there ({exc.strerror or exc})") from None
+    if free < MIN_FREE_BYTES:
+        raise ConfigError(f"{d}: only {free >> 20} MB free, too little to write {what}; free some space first")
+
+
+@contextmanager
+def run_lock(out: Path) -> Iterator[None]:
+    """One `hevo evolve` at a time on a run directory: OUT/.lock holds its pid (`hevo status` shows the node
+    running); a lock left by a process that no longer exists is taken over."""
+    lock = out / ".lock"
+    while True:
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            break
+        except FileExistsError:
+            try:
+                text = lock.read_text().strip()
+                age = time.time() - lock.stat().st_mtime
+            except FileNotFoundError:
+                continue
+            pid = int(text) if text.isdigit() else 0
+            if (pid and pid_alive(pid)) or (not pid and age < 5.0):  # alive, or being written this instant
+                raise ConfigError(
+                    f"{out}: another hevo evolve (pid {pid or '?'}) is evolving this node; wait for it, or stop it "
+                    f"(remove {lock} if no such process is running)"
+                ) from None
+            lock.unlink(missing_ok=True)
+    with os.fdopen(fd, "w") as f:
+        f.write(str(os.getpid()))
+    try:
+        yield
+    finally:
+        lock.unlink(missing_ok=True)
+
+
 @dataclass
 class RunState:
     """Everything a run needs to continue: the population of the next generation and the history so far."""
@@ -79,18 +135,50 @@ class RunState:
             best_fitness=np.float64(self.best_fitness),
             **{f"history_{k}": v for k, v in self.history.items()},
         )
+        if path.is_file():  # the previous checkpoint stays beside it: load_run falls back on it
+            os.replace(path, previous(path))
         atomic_write(path, buf.getvalue())
 
     @classmethod
-    def load(cls, path: Path) -> RunState:
-        with np.load(path, allow_pickle=False) as z:
-            return cls(
-                generation=int(z["generation"]),
-                population=z["population"],
-                best_genome=z["best_genome"],
-                best_fitness=float(z["best_fitness"]),
-                history={k: z[f"history_{k}"] for k in HISTORY_FIELDS},
-            )
+    def load(cls, path: Path, population: int | None = None, genes: int | None = None) -> RunState:
+        """Read and check a checkpoint: every key, consistent shapes, finite genomes, a history as long as the
+        generations it claims; with `population`/`genes`, the node's own sizes."""
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                missing = [k for k in CHECKPOINT_KEYS if k not in z.files]
+                if missing:
+                    raise CheckpointError(f"{path}: not a complete checkpoint (missing {', '.join(missing)})")
+                state = cls(
+                    generation=int(z["generation"]),
+                    population=np.asarray(z["population"], dtype=np.float64),
+                    best_genome=np.asarray(z["best_genome"], dtype=np.float64),
+                    best_fitness=float(z["best_fitness"]),
+                    history={k: np.asarray(z[f"history_{k}"], dtype=np.float64) for k in HISTORY_FIELDS},
+                )
+        except CheckpointError:
+            raise
+        except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+            raise CheckpointError(f"{path}: unreadable checkpoint ({type(exc).__name__}: {exc})") from None
+        if problem := state.problem(population, genes):
+            raise CheckpointError(f"{path}: {problem}")
+        return state
+
+    def problem(self, population: int | None, genes: int | None) -> str | None:
+        """What makes this state untrustworthy, or None."""
+        pop, best = self.population, self.best_genome
+        if pop.ndim != 2 or best.ndim != 1 or best.shape[0] != pop.shape[1]:
+            return f"population {pop.shape} and best genome {best.shape} do not fit together"
+        if population is not None and pop.shape[0] != population:
+            return f"a population of {pop.shape[0]}, the node evolves {population}"
+        if genes is not None and pop.shape[1] != genes:
+            return f"genomes of {pop.shape[1]} genes, the node's network has {genes}"
+        if not (np.isfinite(pop).all() and np.isfinite(best).all()):
+            return "genomes that are not finite numbers"
+        if self.generation < 0 or any(len(v) != self.generation for v in self.history.values()):
+            return f"generation {self.generation} with a history of {len(self.history['best'])} generations"
+        if self.generation > 0 and not np.isfinite(self.best_fitness):
+            return "a best fitness that is not a finite number"
+        return None
 
     def history_csv(self) -> bytes:
         h = self.history
@@ -105,6 +193,10 @@ class RunState:
 
 def run_dir(out: Path, run: int) -> Path:
     return out / f"run-{run:02d}"
+
+
+def previous(ckpt: Path) -> Path:
+    return ckpt.with_name("checkpoint.prev.npz")
 
 
 def prepare_output(node: NodeConfig, out: Path, digest: str | None = None, extra: dict | None = None) -> None:
@@ -140,9 +232,8 @@ def evolve_run(subject: Subject, run: int, out: Path, progress: Progress | None 
     d.mkdir(parents=True, exist_ok=True)
     remove_orphans(d)
     ckpt = d / "checkpoint.npz"
-    if ckpt.exists():
-        state = RunState.load(ckpt)
-    else:
+    state = load_run(out, run, ev.population, subject.genome_length)
+    if state is None:
         rng = np.random.default_rng(keyed(ev.seed, INIT, run))
         if subject.start is None:
             pop = initial_population(rng, ev.population, subject.genome_length, ev.init_sd)
@@ -187,6 +278,25 @@ def evolve_run(subject: Subject, run: int, out: Path, progress: Progress | None 
     return state
 
 
-def load_run(out: Path, run: int) -> RunState | None:
-    ckpt = run_dir(out, run) / "checkpoint.npz"
-    return RunState.load(ckpt) if ckpt.exists() else None
+def load_run(out: Path, run: int, population: int | None = None, genes: int | None = None) -> RunState | None:
+    """A run's last good checkpoint (None: it has not finished a generation).  A damaged last checkpoint is
+    reported and the previous one (a generation earlier) used; with none good, a CheckpointError says what to do."""
+    d = run_dir(out, run)
+    ckpt = d / "checkpoint.npz"
+    errors = []
+    for p in (ckpt, previous(ckpt)):
+        if not p.exists():
+            continue
+        if not p.is_file():  # nothing could be written there either
+            raise CheckpointError(f"{p}: not a file, where the run's checkpoint goes; remove it")
+        try:
+            state = RunState.load(p, population, genes)
+        except CheckpointError as exc:
+            errors.append(str(exc))
+            continue
+        if errors:
+            print(f"warning: {errors[0]}; resuming from {p.name} (generation {state.generation})", file=sys.stderr)
+        return state
+    if errors:
+        raise CheckpointError(f"{errors[0]}; no earlier good checkpoint: remove {d} to start this run again")
+    return None

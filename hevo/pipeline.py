@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 import shutil
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -25,7 +24,16 @@ from pydantic import ValidationError
 from hevo import __version__
 from hevo.config import ConfigError, NodeConfig
 from hevo.evaluate import Subject
-from hevo.evolve import Progress, atomic_write, evolve_run, load_run, pid_alive, prepare_output
+from hevo.evolve import (
+    Progress,
+    atomic_write,
+    check_writable,
+    evolve_run,
+    load_run,
+    pid_alive,
+    prepare_output,
+    run_lock,
+)
 from hevo.posteval import posteval_subject
 from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
 from hevo.tree import PreprogrammedConfig, ReferenceConfig, Tree
@@ -261,7 +269,8 @@ def select_node(res: Resolver, name: str) -> dict:
     assert isinstance(spec, NodeConfig)
     subject = res.subject(name)
     out = res.work_dir(name)
-    states = [load_run(out, r) for r in range(spec.evolution.runs)]
+    ev = spec.evolution
+    states = [load_run(out, r, ev.population, subject.genome_length) for r in range(ev.runs)]
     if any(s is None or s.generation < spec.evolution.generations for s in states):
         raise ConfigError(f"{out}: not every run of {name!r} has finished; evolve it first")
     # the node's own runs only: a tree whose `runs` was lowered keeps its further runs' directories
@@ -299,16 +308,14 @@ def evolve_node(res: Resolver, name: str, progress: Progress | None = None, fres
     """All runs of one node (resumed where they stopped), their post-evaluation, and the selected result."""
     spec = res.tree.nodes[name]
     assert isinstance(spec, NodeConfig)
+    check_writable(res.tree.results_dir, "the node's selected result")
+    check_writable(res.work_dir(name), "checkpoints")
     out = prepare_node(res, name, fresh)
     subject = res.subject(name)
-    lock = out / ".lock"
-    atomic_write(lock, str(os.getpid()).encode())
-    try:
+    with run_lock(out):
         for r in range(spec.evolution.runs):
             evolve_run(subject, r, out, progress)
         return select_node(res, name)
-    finally:
-        lock.unlink(missing_ok=True)
 
 
 def plan(tree: Tree, only: str | None = None, start: str | None = None) -> tuple[list[str], set[str]]:

@@ -56,7 +56,7 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None, ru
     if not runs:
         raise ConfigError(f"{out}: no run has finished a generation yet; run `hevo evolve` first")
     batch = posteval_samples(subject, per_config)
-    states = [load_run(out, r) for r in runs]
+    states = [load_run(out, r, node.evolution.population, subject.genome_length) for r in runs]
     genomes = np.stack([s.best_genome for s in states])
     ev = evaluate(subject, genomes, batch)
     fresh = evaluate(subject, genomes, posteval_samples(subject, per_config, fresh=True))

@@ -145,3 +145,83 @@ def test_changed_config_refuses_the_old_directory(tmp_path):
     longer = node.model_copy(update={"evolution": node.evolution.model_copy(update={"generations": 9})})
     prepare_output(longer, tmp_path / "o")
     assert Path(tmp_path / "o" / "node.json").exists()
+
+
+def _damage(kind: str, ckpt: Path) -> None:
+    if kind == "empty":
+        ckpt.write_bytes(b"")
+    elif kind == "truncated":
+        ckpt.write_bytes(ckpt.read_bytes()[:300])
+    elif kind == "bitflip":
+        b = bytearray(ckpt.read_bytes())
+        b[len(b) // 2] ^= 0xFF
+        ckpt.write_bytes(bytes(b))
+    else:  # a readable file whose content is wrong
+        with np.load(ckpt) as z:
+            d = dict(z)
+        if kind == "missing-key":
+            d.pop("best_genome")
+        elif kind == "nan":
+            d["population"][3, 2] = np.nan
+        elif kind == "wrong-size":
+            d["population"] = d["population"][:5]
+        elif kind == "generation":
+            d["generation"] = np.int64(99)
+        np.savez(ckpt, **d)
+
+
+@pytest.mark.parametrize("kind", ["empty", "truncated", "bitflip", "missing-key", "nan", "wrong-size", "generation"])
+def test_a_damaged_checkpoint_is_reported_and_the_previous_one_resumes_the_same_run(tmp_path, kind, capsys):
+    node, _ = small_node(tmp_path, gens=3)
+    ref = tmp_path / "ref"
+    prepare_output(node, ref)
+    want = evolve_run(Subject.primitive(node), 0, ref)
+    out = tmp_path / "out"
+    prepare_output(node, out)
+    short = node.model_copy(update={"evolution": node.evolution.model_copy(update={"generations": 2})})
+    evolve_run(Subject.primitive(short), 0, out)
+    ckpt = out / "run-00" / "checkpoint.npz"
+    assert (out / "run-00" / "checkpoint.prev.npz").is_file()
+    _damage(kind, ckpt)
+    got = evolve_run(Subject.primitive(node), 0, out)  # warns, resumes from generation 1
+    assert "resuming from checkpoint.prev.npz (generation 1)" in capsys.readouterr().err
+    assert np.array_equal(got.population, want.population) and got.generation == 3
+
+
+def test_with_no_good_checkpoint_left_the_error_says_what_to_do(tmp_path):
+    from hevo.evolve import CheckpointError
+
+    node, _ = small_node(tmp_path, gens=1)
+    out = tmp_path / "out"
+    prepare_output(node, out)
+    evolve_run(Subject.primitive(node), 0, out)
+    (out / "run-00" / "checkpoint.npz").write_bytes(b"")
+    with pytest.raises(CheckpointError, match=r"no earlier good checkpoint: remove .*run-00 to start this run again"):
+        evolve_run(Subject.primitive(node), 0, out)
+
+
+def test_a_second_evolve_on_a_locked_directory_is_refused_and_a_stale_lock_taken_over(tmp_path):
+    from hevo.config import ConfigError
+    from hevo.evolve import run_lock
+
+    out = tmp_path / "out"
+    out.mkdir()
+    busy = pytest.raises(ConfigError, match=r"another hevo evolve \(pid \d+\) is evolving this node")
+    with run_lock(out), busy, run_lock(out):
+        pass
+    assert not (out / ".lock").exists()
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    (out / ".lock").write_text(str(dead.pid))
+    with run_lock(out):
+        assert (out / ".lock").read_text() == str(os.getpid())
+
+
+def test_an_unwritable_results_directory_fails_before_evolution_starts(tmp_path):
+    from hevo.config import ConfigError
+    from hevo.evolve import check_writable
+
+    blocker = tmp_path / "file"
+    blocker.write_text("a regular file")
+    with pytest.raises(ConfigError, match=r"cannot write checkpoints there"):
+        check_writable(blocker / "out", "checkpoints")
