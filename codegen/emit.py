@@ -23,6 +23,7 @@ from hevo.codegen.fixed import (
     FixedProgram,
 )
 from hevo.codegen.inputs import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, ir_inverse
+from hevo.files import atomic_write_text
 from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
 from hevo.sim.world import SENSORS
 
@@ -120,6 +121,6 @@ def generate(fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, sourc
     paths = []
     for tpl, name in (("tree.h.j2", f"{prefix}.h"), ("tree.c.j2", f"{prefix}.c"), ("controller.h.j2", "controller.h")):
         p = out / name
-        p.write_text(env.get_template(tpl).render(**ctx))
+        atomic_write_text(p, env.get_template(tpl).render(**ctx))
         paths.append(p)
     return paths

@@ -14,6 +14,7 @@ import numpy as np
 
 from hevo.codegen.fixed import FixedProgram, new_state, reference_step, steps_per_s
 from hevo.codegen.inputs import FlashDetector, ir_input, ir_inverse
+from hevo.files import atomic_write_text
 from hevo.sim.world import SENSORS
 
 HARNESS = Path(str(resources.files("hevo.firmware"))) / "harness"  # package data: found installed too
@@ -56,13 +57,14 @@ def write_trace(trace: np.ndarray, out: Path) -> Path:
     rows = ",\n".join("    {" + ", ".join(str(int(v)) for v in row) + "}" for row in trace)
     out.mkdir(parents=True, exist_ok=True)
     p = out / "trace.h"
-    p.write_text(
+    atomic_write_text(
+        p,
         "/* Q12 sensor inputs recorded from simulated episodes (codegen/harness.py). */\n"
         "#ifdef __AVR__\n#include <avr/pgmspace.h>\n#define TRACE_CONST const PROGMEM\n"
         "#define TRACE_READ(a) ((int16_t)pgm_read_word(&(a)))\n#else\n#define TRACE_CONST const\n"
         "#define TRACE_READ(a) (a)\n#endif\n"
         f"#define TRACE_STEPS {len(trace)}u\n"
-        f"static TRACE_CONST int16_t TRACE[{len(trace)}][{trace.shape[1]}] = {{\n{rows}\n}};\n"
+        f"static TRACE_CONST int16_t TRACE[{len(trace)}][{trace.shape[1]}] = {{\n{rows}\n}};\n",
     )
     return p
 

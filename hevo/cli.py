@@ -10,13 +10,13 @@ from collections.abc import Iterable
 from pathlib import Path
 
 import click
-from pydantic import ValidationError
 from rich.console import Console
 from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
-from hevo.config import ConfigError, NodeConfig, load_node
+from hevo.config import ConfigError, NodeConfig, load_node, with_evolution
+from hevo.files import atomic_write_text, dumps
 
 EXIT_BAD_INPUT = 2
 console = Console(stderr=True)
@@ -45,18 +45,6 @@ def _threads(n: int | None) -> None:
 @click.version_option(package_name="hevo")
 def main() -> None:
     """Evolve hierarchical e-puck controllers (Duarte, Oliveira & Christensen 2015)."""
-
-
-def _with_overrides(node: NodeConfig, path: str, **over: int | None) -> NodeConfig:
-    ev = {k: v for k, v in over.items() if v is not None}
-    if not ev:
-        return node
-    data = node.model_dump()
-    data["evolution"].update(ev)
-    try:
-        return NodeConfig.model_validate(data)
-    except ValidationError as exc:  # an out-of-range override
-        raise ConfigError(f"{path}: command-line override rejected: {exc}") from None
 
 
 def _progress_columns() -> tuple:
@@ -157,7 +145,7 @@ def _evolve_on_cluster(config, tree_file, over, start, only, results, work, out,
             )
             console.print(f"{len(evolved)} node(s) evolved in {time.perf_counter() - t_start:.1f} s on {spec}")
         else:
-            node = _with_overrides(load_node(config), config, **over)
+            node = with_evolution(load_node(config), config, **over)
             out_dir = Path(out) if out else Path("runs") / node.name
             from hevo.evolve import prepare_output
 
@@ -231,7 +219,7 @@ def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, r
     try:
         tree = load_scaled_tree(config, results, work, **over)
         if results:
-            console.print(f"selected results in {tree.results_dir}")
+            console.print(f"selected results in {tree.results_dir}", soft_wrap=True)  # a path stays one word
         with Progress(*_progress_columns(), console=console, transient=False) as bar:
 
             def announce(name: str, msg: str) -> None:
@@ -262,7 +250,7 @@ def _evolve_node(config: str, over: dict, out: str | None) -> None:
     from hevo.evolve import check_writable, evolve_run, load_run, prepare_output, run_lock
 
     try:
-        node = _with_overrides(load_node(config), config, **over)
+        node = with_evolution(load_node(config), config, **over)
         out_dir = Path(out) if out else Path("runs") / node.name
         check_writable(out_dir, "checkpoints")
         prepare_output(node, out_dir)
@@ -392,14 +380,14 @@ def export(
                       f"{100 * e['same_primitive']:.1f} % of them, wheel-command error there at most "
                       f"{e['worst_same_primitive']:.4f} (median {e['median']:.5f}); where an arbitrator's choice "
                       f"differs (a near tie rounded the other way) they differ by up to {e['worst']:.4f}")  # fmt: skip
-    (out_dir / "footprint.json").write_text(json.dumps(data, indent=1) + "\n")
+    atomic_write_text(out_dir / "footprint.json", dumps(data, indent=1) + "\n")
     if not report.fits:
         offboard = {
             "tree": str(Path(tree_file).resolve()), "results": str(tree.results_dir.resolve()),
             "overrides": {k: v for k, v in over.items() if v is not None}, "robot": robot,
             "protocol": "epuck1-binary" if robot == "epuck1" else "epuck2", "why": report.over,
         }  # fmt: skip
-        (out_dir / "offboard.json").write_text(json.dumps(offboard, indent=1) + "\n")
+        atomic_write_text(out_dir / "offboard.json", dumps(offboard, indent=1) + "\n")
     if as_json:
         click.echo(json.dumps(data))
     else:
@@ -872,6 +860,7 @@ def status(tree_file, as_json, results, runs, generations, population, samples, 
 @click.option("--threads", type=int, help="compiled-kernel threads (default: all cores)")
 def posteval(directory, samples, as_json, threads) -> None:
     """Post-evaluate the best genome of every run in DIRECTORY (the --out of `hevo evolve`)."""
+
     from hevo.posteval import posteval as run_posteval
 
     if samples is not None and samples < 1:
@@ -882,7 +871,7 @@ def posteval(directory, samples, as_json, threads) -> None:
     except ConfigError as exc:
         _fail(str(exc))
     if as_json:
-        click.echo(json.dumps(result))
+        click.echo(dumps(result))
         return
     table = Table(title=f"{result['node']}: {result['samples_per_config']} samples x {result['configs']} configs")
     for col in ("run", "generation", "solve rate", "fitness mean ± sd", "fresh samples"):

@@ -26,31 +26,41 @@ class ConfigError(Exception):
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+
+
+# Bounds on sizes, so that memory is known to suffice before anything is allocated: the paper's scale is 100
+# genomes x 50 samples and 100 post-evaluation samples per configuration.
+MAX_EPISODES = 1_000_000  # population x samples of one generation (about 0.2 GB of outcomes)
 
 
 class Evolution(_Strict):
     """The paper's EA (docs/controller.md)."""
 
-    generations: int = Field(100, ge=1)
-    runs: int = Field(10, ge=1)
-    population: int = Field(100, ge=2)
+    generations: int = Field(100, ge=1, le=1_000_000)
+    runs: int = Field(10, ge=1, le=1000)
+    population: int = Field(100, ge=2, le=100_000)
     elites: int = Field(5, ge=1)
-    samples: int = Field(50, ge=1)
+    samples: int = Field(50, ge=1, le=100_000)
     mutation_rate: float = Field(0.1, ge=0.0, le=1.0)
-    mutation_sd: float = Field(1.0, ge=0.0)
-    init_sd: float = Field(2.0, ge=0.0)
-    seed: int = Field(0, ge=0)
+    mutation_sd: float = Field(1.0, ge=0.0, le=100.0)
+    init_sd: float = Field(2.0, ge=0.0, le=100.0)
+    seed: int = Field(0, ge=0, lt=2**63)
 
     @model_validator(mode="after")
     def _elites_fit(self) -> Evolution:
         if self.elites >= self.population:
             raise ValueError(f"elites ({self.elites}) must be fewer than population ({self.population})")
+        if self.population * self.samples > MAX_EPISODES:
+            raise ValueError(
+                f"population x samples = {self.population * self.samples} episodes a generation; at most "
+                f"{MAX_EPISODES} fit in memory"
+            )
         return self
 
 
 class PostEvaluation(_Strict):
-    samples: int = Field(100, ge=1)  # per environment configuration
+    samples: int = Field(100, ge=1, le=10_000)  # per environment configuration
 
 
 class CTRNNOptions(_Strict):
@@ -75,7 +85,7 @@ class NodeConfig(_Strict):
     children: list[str] = Field(default_factory=list)
     fitness: Literal["task", "derived"] = "task"
     valid: dict[str, list[str]] = Field(default_factory=dict)  # derived fitness: task phase -> valid children
-    steps: int | None = Field(None, ge=1)
+    steps: int | None = Field(None, ge=1, le=100_000)
     # incremental evolution (tree files only): every run's initial population is this node's selected genome
     # and mutants of it, instead of random genomes; it must be an evolved node of the same network shape
     start_from: str | None = None
@@ -317,6 +327,25 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[tuple, int]]:
     return data, lines
 
 
+def with_evolution(node: NodeConfig, where: str, **over: int | None) -> NodeConfig:
+    """The node with command-line overrides of its `evolution` settings (None: not given), checked as the
+    file's own values are; a refused one names the option and what was expected."""
+    ev = {k: v for k, v in over.items() if v is not None}
+    if not ev:
+        return node
+    data = node.model_dump()
+    data["evolution"].update(ev)
+    try:
+        return NodeConfig.model_validate(data)
+    except ValidationError as exc:
+        why = []
+        for err in exc.errors():
+            loc = err["loc"]
+            opt = f"--{loc[1]}" if len(loc) > 1 and loc[0] == "evolution" and loc[1] in ev else ".".join(map(str, loc))
+            why.append(f"{opt}: {_explain(err)}")
+        raise ConfigError(f"{where}: command-line override rejected: {'; '.join(why)}") from None
+
+
 def _explain(err: dict) -> str:
     kind, msg = err["type"], err["msg"]
     if kind == "extra_forbidden":
@@ -359,6 +388,10 @@ def load_node(path: str | Path) -> NodeConfig:
     if node.start_from is not None:
         line = lines.get(("start_from",), "?")
         raise ConfigError(f"{p}:{line}: start_from: names a node of a tree; a node file has none")
+    if node.kind == "evolved-arbitrator":
+        line = lines.get(("kind",), "?")
+        raise ConfigError(f"{p}:{line}: kind: an evolved-arbitrator needs its children's results, so it lives in a "
+                          "tree file (docs/tree.md); a node file holds one behaviour primitive")  # fmt: skip
     try:
         node.make_task()
     except ValidationError as exc:

@@ -30,6 +30,7 @@ import numpy as np
 from hevo import __version__
 from hevo.config import ConfigError, NodeConfig
 from hevo.evaluate import GA, INIT, Subject, evaluate, generation_samples, keyed
+from hevo.files import atomic_write, pid_alive
 from hevo.ga import initial_population, next_generation, seeded_population
 
 HISTORY_FIELDS = ("best", "mean", "worst", "steps", "seconds")
@@ -38,26 +39,6 @@ CHECKPOINT_KEYS = ("generation", "population", "best_genome", "best_fitness", *(
 
 class CheckpointError(ConfigError):
     """A checkpoint that cannot be trusted: unreadable, incomplete, or not this node's."""
-
-
-def atomic_write(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
-def pid_alive(pid: int) -> bool:
-    """Whether process `pid` exists: signal 0 checks without sending; EPERM means it exists as another user."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
 
 
 def remove_orphans(d: Path) -> None:

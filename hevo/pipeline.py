@@ -19,21 +19,19 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from pydantic import ValidationError
 
 from hevo import __version__
-from hevo.config import ConfigError, NodeConfig
+from hevo.config import ConfigError, NodeConfig, with_evolution
 from hevo.evaluate import Subject
 from hevo.evolve import (
     Progress,
-    atomic_write,
     check_writable,
     evolve_run,
     load_run,
-    pid_alive,
     prepare_output,
     run_lock,
 )
+from hevo.files import atomic_write, dumps, pid_alive
 from hevo.posteval import posteval_subject
 from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
 from hevo.tree import PreprogrammedConfig, ReferenceConfig, Tree
@@ -225,12 +223,7 @@ def with_overrides(tree: Tree, **over: int | None) -> Tree:
     nodes = {}
     for name, spec in tree.nodes.items():
         if isinstance(spec, NodeConfig):
-            data = spec.model_dump()
-            data["evolution"].update(ev)
-            try:
-                spec = NodeConfig.model_validate(data)
-            except ValidationError as exc:
-                raise ConfigError(f"{tree.path}: command-line override rejected for node {name!r}: {exc}") from None
+            spec = with_evolution(spec, f"{tree.path}: node {name!r}", **ev)
         nodes[name] = spec
     return Tree(tree.path, tree.name, tree.root, nodes, tree.results_dir, tree.work_dir, tree.references)
 
@@ -300,7 +293,7 @@ def select_node(res: Resolver, name: str) -> dict:
         "history": {k: [np.round(s.history[k], 6).tolist() for s in states] for k in ("best", "mean")},
     }
     tree.results_dir.mkdir(parents=True, exist_ok=True)
-    atomic_write(result_path(tree, name), (json.dumps(result, indent=1) + "\n").encode())
+    atomic_write(result_path(tree, name), (dumps(result, indent=1) + "\n").encode())
     return result
 
 

@@ -10,7 +10,8 @@ import numpy as np
 
 from hevo.config import ConfigError, NodeConfig
 from hevo.evaluate import Subject, evaluate, posteval_samples
-from hevo.evolve import atomic_write, load_run
+from hevo.evolve import load_run
+from hevo.files import atomic_write, dumps
 
 
 @dataclass
@@ -99,5 +100,5 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None, ru
         "fresh_mean_solve_rate": float(np.mean([s.fresh_solve_rate for s in scores])),
         "fresh_best_fitness": best.fresh_fitness_mean,
     }
-    atomic_write(out / "posteval.json", (json.dumps(result, indent=2) + "\n").encode())
+    atomic_write(out / "posteval.json", (dumps(result, indent=2) + "\n").encode())
     return result

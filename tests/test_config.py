@@ -42,6 +42,29 @@ def run_cli(*args):
         (GOOD + "task_options: {mazes: [nowhere]}\n", r":11: task_options.mazes: no maze named 'nowhere'"),
         (GOOD + "task_options: {exit_width: 3}\n", r"task_options.exit_width: unknown key"),
         (GOOD.replace("population: 6", "population: 6\n  elites: 9"), r"evolution: elites \(9\) must be fewer"),
+        (GOOD.replace("population: 6", "population: 1000000000"), r"evolution.population: Input should be less"),
+        (
+            GOOD.replace("population: 6", "population: 20000\n  samples: 100").replace("  samples: 2\n", ""),
+            r"evolution: population x samples = 2000000 episodes a generation",
+        ),  # fmt: skip
+        (GOOD.replace("population: 6", "population: 6\n  init_sd: .inf"), r"evolution.init_sd: Input should be a fin"),
+        (GOOD + "posteval: {samples: 1000000000}\n", r"posteval.samples: Input should be less than or equal"),
+        (
+            GOOD.replace("task: follow-wall", "task: exit-room") + "task_options: {side: [1.2, 1.0]}\n",
+            r"task_options.side: expected \[low, high\] with low <= high",
+        ),  # fmt: skip
+        (
+            GOOD.replace("task: follow-wall", "task: exit-room") + "task_options: {box_side: [.nan, 0.1]}\n",
+            r"task_options.box_side.0: Input should be a finite number",
+        ),  # fmt: skip
+        (
+            GOOD.replace("task: follow-wall", "task: exit-room") + "task_options: {side: [-1.0, 1.0]}\n",
+            r"task_options.side: expected sizes above 0 m",
+        ),  # fmt: skip
+        (
+            GOOD.replace("name: fw", "name: fw\nkind: evolved-arbitrator\nchildren: [a, b]"),
+            r":2: kind: an evolved-arbitrator needs its children's results, so it lives in a tree file",
+        ),  # fmt: skip
         ("name: [unclosed", r":1: not valid YAML"),
         ("- a\n- b\n", r"expected a mapping"),
     ],
@@ -67,7 +90,11 @@ def test_bad_override_and_threads(tmp_path):
     p = tmp_path / "n.yaml"
     p.write_text(GOOD)
     res = run_cli("evolve", str(p), "--population", "0")
-    assert res.exit_code == 2 and "override rejected" in res.output
+    assert res.exit_code == 2 and "override rejected: --population: Input should be greater than" in res.output
+    res = run_cli("evolve", str(p), "--population", "4", "--generations", "1")  # 5 elites by default
+    assert res.exit_code == 2 and "override rejected: evolution: elites (5) must be fewer than population (4)" in (
+        " ".join(res.output.split())
+    )
     res = run_cli("evolve", str(p), "--threads", "99")
     assert res.exit_code == 2 and "--threads" in res.output
 

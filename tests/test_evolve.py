@@ -225,3 +225,11 @@ def test_an_unwritable_results_directory_fails_before_evolution_starts(tmp_path)
     blocker.write_text("a regular file")
     with pytest.raises(ConfigError, match=r"cannot write checkpoints there"):
         check_writable(blocker / "out", "checkpoints")
+
+
+def test_result_json_never_holds_nan_tokens():
+    from hevo.files import dumps
+
+    text = dumps({"fitness_sd": float("nan"), "runs": [1.5, float("inf"), {"best": float("-inf")}]})
+    assert json.loads(text) == {"fitness_sd": None, "runs": [1.5, None, {"best": None}]}
+    assert "NaN" not in text and "Infinity" not in text

@@ -102,8 +102,8 @@ def test_a_runs_checkpointed_genome_reads_as_the_selected_result_it_became_and_a
     work = tmp_path / Resolver(load_tree(tree_path)).work_dir("rescue")  # runs/ is relative to where it runs
     d = run_dir(work, 3)
     d.mkdir(parents=True)
-    empty = {k: np.zeros(0) for k in HISTORY_FIELDS}
-    RunState(150, genome[None].repeat(2, axis=0), genome, 3.5, empty).save(d / "checkpoint.npz")
+    history = {k: np.zeros(150) for k in HISTORY_FIELDS}  # a checkpoint's history is as long as its generations
+    RunState(150, genome[None].repeat(2, axis=0), genome, 3.5, history).save(d / "checkpoint.npz")
 
     ran = _failures(tree_path, "--run", "3", cwd=tmp_path)
     assert ran.returncode == 0, ran.stderr

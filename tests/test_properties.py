@@ -4,7 +4,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hevo.sim.geometry import push_out, ray_rect
+from hevo.sim.geometry import MISS, inverse, push_out, ray_rect
 from hevo.sim.tables import default_ir_table, raw_to_input
 
 coord = st.floats(-1.0, 1.0, allow_nan=False)
@@ -31,12 +31,12 @@ def test_raw_to_input_inverts_the_avg_row_at_its_points():
 def test_ray_hits_agree_with_marching(ox, oy, a, x0, y0, w, h):
     dx, dy = np.cos(a), np.sin(a)
     x1, y1 = x0 + w, y0 + h
-    t = ray_rect(ox, oy, dx, dy, 0.14, x0, y0, x1, y1, 0.0)  # no incidence cut-off
+    t = ray_rect(ox, oy, dx, dy, inverse(dx), inverse(dy), 0.14, x0, y0, x1, y1, 0.0)  # no incidence cut-off
     ts = np.linspace(0, 0.14, 2001)
     inside = (ox + ts * dx >= x0) & (ox + ts * dx <= x1) & (oy + ts * dy >= y0) & (oy + ts * dy <= y1)
     px, py = ox + ts * dx, oy + ts * dy
     strictly = (px > x0 + 1e-9) & (px < x1 - 1e-9) & (py > y0 + 1e-9) & (py < y1 - 1e-9)
-    if t < 0:
+    if t == MISS:
         assert not strictly[1:-1].any()  # a ray along an edge may touch it without entering
     else:
         first = ts[np.argmax(inside)] if inside.any() else None

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hevo.files import atomic_write_text
 from hevo.robot.protocol import Link
 
 DISTANCES_CM = (0.0, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0)
@@ -52,5 +53,5 @@ def calibrate(
     for j, s in enumerate(sensors):
         lines.append(f"ref,{robot},{s}," + ",".join(f"{v:.4f}" for v in stats[j, :, 0]))
         lines.append(f"std,{robot},{s}," + ",".join(f"{v:.4f}" for v in stats[j, :, 1]))
-    out.write_text("\n".join(lines) + "\n")
+    atomic_write_text(out, "\n".join(lines) + "\n")
     return stats

@@ -11,7 +11,7 @@ from dataclasses import replace
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 from hevo.sim.outcomes import Outcomes
 from hevo.sim.params import SimParams
@@ -23,7 +23,24 @@ from hevo.tasks.rescue import PHASES, add_rescue_sample
 from hevo.tasks.room import add_room_sample
 from hevo.tasks.rooms import PATTERNS, add_rooms_sample
 
-Range = Annotated[list[float], Field(min_length=2, max_length=2)]
+
+def _ordered(v: list[float]) -> list[float]:
+    if v[0] > v[1]:
+        raise ValueError(f"expected [low, high] with low <= high, got {v}")
+    if max(abs(v[0]), abs(v[1])) > 100.0:
+        raise ValueError(f"expected metres within 100 m, got {v}")
+    return v
+
+
+def _positive(v: list[float]) -> list[float]:
+    if v[0] <= 0.0:
+        raise ValueError(f"expected sizes above 0 m, got {v}")
+    return v
+
+
+# [low, high] in metres, drawn uniformly per sample
+Range = Annotated[list[float], Field(min_length=2, max_length=2), AfterValidator(_ordered)]
+SizeRange = Annotated[Range, AfterValidator(_positive)]
 
 # What each `rules` value sets in the simulator.  JBotEvolver's: its EpuckIRSensor and EpuckLightSensor
 # (SimParams.jbot_sensors), the light sensors' cone of +-45 deg (EpuckLightSensor compares the angle with the
@@ -46,7 +63,7 @@ def ir_rows_drawn(rules: str) -> int:
 
 
 class Options(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True)
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
 
     # the paper ends a sample at the robot's first contact with a wall or an obstacle (§5.2, §7.1), as
     # JBotEvolver's evaluation functions do; off only for experiments
@@ -238,9 +255,9 @@ class FollowWall(MazeTask):
 
 
 class ExitRoomOpts(Options):
-    side: Range = [1.0, 1.2]
-    box_side: Range = [0.05, 0.2]
-    exit_width: float = Field(0.2, gt=0.08)
+    side: SizeRange = [1.0, 1.2]
+    box_side: SizeRange = [0.05, 0.2]
+    exit_width: float = Field(0.2, gt=0.08, le=10.0)
     three_boxes_above: float = 1.1
     # JBotEvolver's cluttered-room evaluation (ClutteredMazeEvaluationFunction) halves a colliding sample's
     # fitness; it only matters when collisions end samples, so results evolved without them keep their digest
@@ -276,8 +293,8 @@ class ExitRoom(Task):
 
 class RescueOpts(Options):
     maze: str = "tmaze0"
-    side: Range = [1.0, 1.2]
-    box_side: Range = [0.05, 0.2]
+    side: SizeRange = [1.0, 1.2]
+    box_side: SizeRange = [0.05, 0.2]
     three_boxes_above: float = 1.1
     teammate_lag: int = Field(8, ge=1, le=18)  # cycles the teammate trails the robot once found
 
@@ -371,7 +388,7 @@ RescueMaze.mode = "maze"
 
 
 class RoomsOpts(Options):
-    side: Range = [0.8, 1.2]
+    side: SizeRange = [0.8, 1.2]
 
 
 class _TwoRooms(Task):
