@@ -223,3 +223,14 @@ def test_a_light_is_sensed_once_latched_15_steps_and_boosts_the_crossed_ir_a_ste
     boosted = np.flatnonzero(ir_left > 0)
     assert list(boosted) == [on[0] + 1], "the opposite lateral IR rises once, the step after"
     assert ir_left[on[0] + 1] == pytest.approx(0.35, abs=0.2)
+
+
+def test_recorded_trajectories_of_fixed_genomes_are_unchanged():
+    """tests/golden.py: poses of every step, noise off, as the simulator before its restructuring wrote them."""
+    import golden
+
+    want = np.load(golden.FILE)
+    got = golden.trajectories()
+    for task in golden.TASKS:
+        assert (~np.isnan(want[task][:, :, 0])).sum() > 8 * 30  # episodes that go somewhere
+        np.testing.assert_allclose(got[task], want[task], rtol=0, atol=1e-12, err_msg=task)
