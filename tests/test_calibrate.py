@@ -1,5 +1,6 @@
 """`hevo calibrate` writes a sensor table the simulator reads, from the paper's sampling protocol."""
 
+import pytest
 from click.testing import CliRunner
 
 from hevo.cli import main
@@ -46,3 +47,25 @@ def test_calibrate_bad_input(tmp_path):
     assert r.exit_code == 2 and "--sensors 9" in r.output
     r = CliRunner().invoke(main, ["calibrate", "--port", "/dev/nonexistent", "--out", str(tmp_path / "t.csv")])
     assert r.exit_code == 2 and "cannot open" in r.output
+
+
+@pytest.mark.parametrize(
+    "text, pattern",
+    [
+        ("", r"not an IR table"),
+        ("a,b,c\n", r"the header must start kind,robot,sensor"),
+        ("kind,robot,sensor,d0.0,d1.0\navg,all,all,5,1\nref,r,s,5\nstd,r,s,1,1\n", r"row 3 .*expected 2 finite"),
+        ("kind,robot,sensor,d0.0,d1.0\navg,all,all,5,nan\nref,r,s,5,1\nstd,r,s,1,1\n", r"row 2 .*finite values"),
+        ("kind,robot,sensor,d1.0,d0.0\navg,all,all,5,1\nref,r,s,5,1\nstd,r,s,1,1\n", r"distances .* must increase"),
+        ("kind,robot,sensor,d0.0,d1.0\navg,all,all,5,1\nref,r,s,5,1\n", r"matching ref/std rows"),
+        ("kind,robot,sensor,d0.0,d1.0\nmean,all,all,5,1\n", r"kind 'mean', expected avg, ref or std"),
+    ],
+)
+def test_a_bad_ir_table_is_refused_with_its_file_and_row(tmp_path, text, pattern):
+    from hevo.sim.tables import TableError
+
+    p = tmp_path / "t.csv"
+    p.write_text(text)
+    with pytest.raises(TableError, match=pattern) as err:
+        load_ir_table(p)
+    assert str(p) in str(err.value)

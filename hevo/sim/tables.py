@@ -33,30 +33,53 @@ class IRTable:
     names: tuple[str, ...]  # "robot/sensor" of each reference row
 
 
+class TableError(ValueError):
+    """A sensor table that cannot be used; the message names the file and what is wrong."""
+
+
 def load_ir_table(path: str | Path | None = None) -> IRTable:
-    """Read a table in the format of `epuck_ir_samples.csv` (documented in docs/sensor-tables.md)."""
-    if path is None:
-        text = resources.files("hevo.data").joinpath("epuck_ir_samples.csv").read_text()
-    else:
-        text = Path(path).read_text()
-    rows = [r for r in csv.reader(line for line in text.splitlines() if not line.startswith("#"))]
-    header, body = rows[0], [r for r in rows[1:] if r]
-    dist = np.array([float(h[1:]) for h in header[3:]])
-    avg = None
-    ref: dict[tuple[str, str], np.ndarray] = {}
-    std: dict[tuple[str, str], np.ndarray] = {}
-    for kind, robot, sensor, *vals in body:
-        v = np.array([float(x) for x in vals])
-        if kind == "avg":
-            avg = v
-        elif kind == "ref":
-            ref[(robot, sensor)] = v
-        elif kind == "std":
-            std[(robot, sensor)] = v
+    """Read a table in the format of `epuck_ir_samples.csv` (documented in docs/sensor-tables.md), checked:
+    increasing distances, one avg row, a std row for every ref row, every row as long as the header, every
+    value finite and at least 0."""
+    where = path if path is not None else "epuck_ir_samples.csv"
+    try:
+        if path is None:
+            text = resources.files("hevo.data").joinpath("epuck_ir_samples.csv").read_text()
+        else:
+            raw = Path(path).read_bytes()
+            if len(raw) > 1 << 20:
+                raise TableError(f"{path}: {len(raw)} bytes; an IR table is far smaller")
+            text = raw.decode("utf-8")
+        rows = [r for r in csv.reader(line for line in text.splitlines() if not line.startswith("#"))]
+        header, body = rows[0], [r for r in rows[1:] if r]
+        if header[:3] != ["kind", "robot", "sensor"]:
+            raise TableError(f"{where}: the header must start kind,robot,sensor then the distances d0.0,d0.5,...")
+        dist = np.array([float(h[1:]) for h in header[3:]])
+        avg = None
+        ref: dict[tuple[str, str], np.ndarray] = {}
+        std: dict[tuple[str, str], np.ndarray] = {}
+        for n, (kind, robot, sensor, *vals) in enumerate(body, 2):
+            v = np.array([float(x) for x in vals])
+            if len(v) != len(dist) or not np.isfinite(v).all() or (v < 0).any():
+                raise TableError(f"{where}: row {n} ({kind},{robot},{sensor}): expected {len(dist)} finite values >= 0")
+            if kind == "avg":
+                avg = v
+            elif kind == "ref":
+                ref[(robot, sensor)] = v
+            elif kind == "std":
+                std[(robot, sensor)] = v
+            else:
+                raise TableError(f"{where}: row {n}: kind {kind!r}, expected avg, ref or std")
+    except TableError:
+        raise
+    except FileNotFoundError:
+        raise TableError(f"{where}: no such IR table") from None
+    except (OSError, UnicodeDecodeError, ValueError, IndexError) as exc:
+        raise TableError(f"{where}: not an IR table in the format of docs/sensor-tables.md ({exc})") from None
     if avg is None or not ref or set(ref) != set(std):
-        raise ValueError(f"{path}: needs one avg row and matching ref/std rows")
+        raise TableError(f"{where}: needs one avg row and matching ref/std rows")
     if len(dist) < 2 or np.any(np.diff(dist) <= 0):
-        raise ValueError(f"{path}: the distances (header d...) must increase")
+        raise TableError(f"{where}: the distances (header d...) must increase")
     keys = sorted(ref)
     return IRTable(
         distances_cm=dist,
