@@ -22,7 +22,7 @@ from hevo.codegen.fixed import (
     Y_SAT,
     FixedProgram,
 )
-from hevo.codegen.inputs import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, ir_inverse
+from hevo.codegen.inputs import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, IRInverse, ir_inverse
 from hevo.files import atomic_write_text
 from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
 from hevo.sim.world import SENSORS
@@ -62,9 +62,12 @@ def _env() -> jinja2.Environment:
     return env
 
 
-def generate(fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, source: str = "") -> list[Path]:
+def generate(
+    fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, source: str = "", ir: IRInverse | None = None
+) -> list[Path]:
     """Write PREFIX.h, PREFIX.c (PREFIX = hevo_TREE) and controller.h (the firmware's generic names) into
-    `out`; return their paths."""
+    `out`; return their paths.  `ir` is the on-robot IR conversion, from the table the tree was evolved with
+    (default: the shipped one)."""
     prefix = f"hevo_{c_name(tree)}".lower()
     node_defs, seen = [], set()
     for row, path in enumerate(fp.names):
@@ -108,7 +111,7 @@ def generate(fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, sourc
         "n_istate": fp.n_istate,
         "max_hidden": max(1, int(fp.nodes[:, F_NHID].max())),
         "steps_per_command": STEPS_PER_COMMAND,
-        "ir": ir_inverse(),
+        "ir": ir if ir is not None else ir_inverse(),
         "flash_threshold": FLASH_THRESHOLD,
         "flash_latch": FLASH_LATCH,
         "baseline_shift": BASELINE_SHIFT,

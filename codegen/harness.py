@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from hevo.codegen.fixed import FixedProgram, new_state, reference_step, steps_per_s
-from hevo.codegen.inputs import FlashDetector, ir_input, ir_inverse
+from hevo.codegen.inputs import FlashDetector, IRInverse, ir_input, ir_inverse
 from hevo.files import atomic_write_text
 from hevo.sim.world import SENSORS
 
@@ -109,11 +109,18 @@ def state_digest(fp: FixedProgram, st, h: int) -> int:
 
 
 def reference_run(
-    fp: FixedProgram, seed: int, steps: int, jbot: bool = True, trace: np.ndarray | None = None, extreme: bool = False
+    fp: FixedProgram,
+    seed: int,
+    steps: int,
+    jbot: bool = True,
+    trace: np.ndarray | None = None,
+    extreme: bool = False,
+    ir: IRInverse | None = None,
 ) -> Run:
-    """What equiv.c prints, computed with codegen.fixed.reference_step (inputs from `trace` when given)."""
+    """What equiv.c prints, computed with codegen.fixed.reference_step (inputs from `trace` when given); `ir` is
+    the IR conversion the C was generated with (default: the shipped table's)."""
     st = new_state(fp)
-    inv = ir_inverse()
+    inv = ir if ir is not None else ir_inverse()
     flashes = [FlashDetector(), FlashDetector()]
     h = 2166136261
     for table in (fp.nodes.ravel(), fp.links, fp.params, fp.rates, fp.lut):  # the C's table_digest
@@ -252,7 +259,7 @@ def recorded_trace(prog, task, steps: int = 960, seed: int = 77) -> np.ndarray:
     n = 32  # episodes that end at a first collision are short: enough of them to fill the table
     batch = task.samples([keyed(seed, 9, k) for k in range(n)], [cfgs[k % len(cfgs)] for k in range(n)])
     out, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=min(task.default_steps, 1000),
-                        params=task.sim_params(), record=n)  # fmt: skip
+                        params=task.sim_params(), record=n, ir_table=task.ir_table)  # fmt: skip
     rows = np.concatenate([rec.sensors[e, : out.steps[e]] for e in range(n)])[:steps]
     return np.floor(rows * 4096 + 0.5).astype(np.int64)
 
@@ -266,11 +273,13 @@ def streams(prog, task, steps: int) -> dict[str, dict]:
     return out
 
 
-def verify(fp: FixedProgram, prog, task, gen_dir: Path, prefix: str, steps: int, jbot: bool = True) -> dict:
+def verify(
+    fp: FixedProgram, prog, task, gen_dir: Path, prefix: str, steps: int, jbot: bool = True, ir: IRInverse | None = None
+) -> dict:
     """The generated C against the Python reference on every stream and every target with a toolchain:
     {target: {stream: "bit-exact" | "DIFFERS"}}, or "no toolchain"."""
     todo = streams(prog, task, steps)
-    refs = {name: reference_run(fp, steps=steps, jbot=jbot, **kw) for name, kw in todo.items()}
+    refs = {name: reference_run(fp, steps=steps, jbot=jbot, ir=ir, **kw) for name, kw in todo.items()}
     got: dict = {}
     for target in TARGETS:
         if not available(target):

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hevo.codegen.fixed import ONE
-from hevo.sim.tables import IR_FLOOR_RAW, IR_MAX_CM, IRTable, default_ir_table
+from hevo.sim.tables import IRTable, default_ir_table
 
 FLASH_THRESHOLD = 50  # raw ambient units below the baseline (a calibration parameter)
 FLASH_LATCH = 15  # cycles, as in the simulator
@@ -38,15 +38,16 @@ class IRInverse:
 def ir_inverse(table: IRTable | None = None) -> IRInverse:
     t = table or default_ir_table()
     d, a = t.distances_cm, t.avg
+    d_max = d[-1]  # 12 cm: the input is 1 - d'/d_max, 0 at or below the avg row's value there
     hi16, lo16, v0, slope = [], [], [], []
     for i in range(1, len(d)):
         hi, lo = a[i - 1], a[i]
         hi16.append(round(hi * 16))
         lo16.append(round(lo * 16))
-        v0.append(round((1.0 - d[i - 1] / IR_MAX_CM) * ONE))
-        s = (d[i] - d[i - 1]) / IR_MAX_CM * ONE / (hi - lo) if hi > lo else 0.0
+        v0.append(round((1.0 - d[i - 1] / d_max) * ONE))
+        s = (d[i] - d[i - 1]) / d_max * ONE / (hi - lo) if hi > lo else 0.0
         slope.append(round(s * 65536))
-    return IRInverse(int(np.floor(IR_FLOOR_RAW)), int(np.ceil(a[0])), hi16, lo16, v0, slope)
+    return IRInverse(int(np.floor(a[-1])), int(np.ceil(a[0])), hi16, lo16, v0, slope)
 
 
 def ir_input(inv: IRInverse, raw: int) -> int:

@@ -280,12 +280,12 @@ def _evolve_node(config: str, over: dict, out: str | None) -> None:
 EXIT_DOES_NOT_FIT = 3
 
 
-def _verify(fp, prog, task, out_dir: Path, prefix: str, steps: int, jbot: bool) -> dict:
+def _verify(fp, prog, task, out_dir: Path, prefix: str, steps: int, jbot: bool, ir) -> dict:
     """The generated C on every target there is a toolchain for, on every stream, against the Python reference."""
     from hevo.codegen.harness import HarnessError, verify
 
     try:
-        got = verify(fp, prog, task, out_dir, prefix, steps, jbot)
+        got = verify(fp, prog, task, out_dir, prefix, steps, jbot, ir)
     except HarnessError as exc:
         _fail(f"verification: {exc}")
     for target, res in got.items():
@@ -334,7 +334,8 @@ def export(
     from hevo.codegen.fixed import QuantisationError, quantise
     from hevo.codegen.footprint import measure
     from hevo.codegen.harness import HarnessError
-    from hevo.pipeline import Resolver
+    from hevo.codegen.inputs import ir_inverse
+    from hevo.pipeline import Resolver, robot_ir_table
 
     if target != "epuck":
         _fail(f"--target {target}: expected epuck")
@@ -363,7 +364,8 @@ def export(
         out_dir = Path(out) if out else Path("export") / tree.name
         prefix = f"hevo_{c_name(tree.name)}".lower()
         jbot_c = next(iter(jbot), True)
-        paths = generate(fp, tree.name, out_dir, jbot=jbot_c, source=str(tree_file))
+        ir = ir_inverse(robot_ir_table(tree))
+        paths = generate(fp, tree.name, out_dir, jbot=jbot_c, source=str(tree_file), ir=ir)
         report = measure(fp, out_dir, prefix, robot, budget, cycles=not no_cycles)
     except (ConfigError, QuantisationError, NameError_, HarnessError) as exc:
         _fail(str(exc))
@@ -373,7 +375,7 @@ def export(
 
         root = tree.nodes[tree.root]
         task = root.make_task() if hasattr(root, "make_task") else None
-        data["verified"] = _verify(fp, prog, task, out_dir, prefix, verify, jbot_c)
+        data["verified"] = _verify(fp, prog, task, out_dir, prefix, verify, jbot_c, ir)
         data["fixed_vs_float"] = worst_output_error(res.program(), fp, min(verify, 2000))
         e = data["fixed_vs_float"]
         console.print(f"fixed vs float over {e['steps']} cycles: the same primitive active in "
@@ -422,7 +424,9 @@ def export(
               help="the task's rules: match the tree's (docs/simulator.md)")  # fmt: skip
 @click.option("--outcome", "outcome_file", type=click.Path(dir_okay=False),
               help="write the outcome here as JSON when the episode ends (hevo offboard --until-outcome)")  # fmt: skip
-def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every, baud, rules, outcome_file) -> None:
+@click.option("--ir-table", type=click.Path(dir_okay=False),
+              help="the IR table its sensors answer with (match the tree's sensors.ir_table)")  # fmt: skip
+def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every, baud, rules, outcome_file, ir_table) -> None:
     """A virtual e-puck (pymunk) on a pseudo-terminal, answering the e-puck1 protocols (ASCII and binary) and the
     e-puck2's.
 
@@ -431,13 +435,18 @@ def virtual_epuck(task, seed, config, drop_after, delay_ms, corrupt_every, baud,
     from dataclasses import asdict
 
     from hevo.robot.virtual import Server, VirtualEpuck
+    from hevo.sim.tables import TableError, load_ir_table
     from hevo.tasks import TASKS
 
     if task not in TASKS or not TASKS[task].in_pymunk:
         _fail(f"--env {task}: expected one of {', '.join(sorted(t for t in TASKS if TASKS[t].in_pymunk))}")
     if baud < 0:
         _fail(f"--baud {baud}: expected a baud rate, or 0 for no line timing")
-    robot = VirtualEpuck.for_task(task, seed, config, rules)
+    try:
+        table = load_ir_table(ir_table) if ir_table else None
+    except TableError as exc:
+        _fail(str(exc))
+    robot = VirtualEpuck.for_task(task, seed, config, rules, table)
     srv = Server(robot, "auto", drop_after, delay_ms, corrupt_every, baud, Path(outcome_file) if outcome_file else None)
     click.echo(srv.path, nl=True)
     sys.stdout.flush()
@@ -526,7 +535,7 @@ def calibrate(port, protocol, sensors, robot_id, out_file, seconds, rate) -> Non
         _fail(str(exc))
     except click.Abort:
         _fail("calibration interrupted; no table written")
-    console.print(f"wrote {out_file}: load it with hevo.sim.tables.load_ir_table")
+    console.print(f"wrote {out_file}: evolve with it by `sensors: {{ir_table: {out_file}}}` (docs/sensor-tables.md)")
 
 
 EXIT_LINK_LOST = 4
@@ -571,7 +580,7 @@ def offboard(
     Exit status 0 for a clean run, 4 when the link failed (even if it came back), 128 + N when signal N
     stopped it.
     """
-    from hevo.pipeline import Resolver
+    from hevo.pipeline import Resolver, robot_ir_table
     from hevo.robot.offboard import LinkLost, NearKey, Stopped, outcome_file, run
     from hevo.robot.protocol import PROTOCOLS, Link, ProtocolError
 
@@ -594,6 +603,7 @@ def offboard(
         tree = load_scaled_tree(tree_file, results, **over)
         prog = Resolver(tree).program()
         _robot_can_feed(prog, tree_file)
+        table = robot_ir_table(tree)
     except ConfigError as exc:
         _fail(str(exc))
     protocol = protocol or "epuck1-binary"
@@ -606,7 +616,7 @@ def offboard(
     try:
         summary = run(prog, connect, duration_s=duration, period_s=period, log=Path(log_file) if log_file else None,
                       near=NearKey() if near_key else (lambda: False), jbot_compat=_jbot_compat(tree),
-                      ended=outcome_file(Path(until)) if until else (lambda: None))  # fmt: skip
+                      ended=outcome_file(Path(until)) if until else (lambda: None), ir_table=table)  # fmt: skip
     except (ProtocolError, OSError) as exc:
         _fail(str(exc))
     except LinkLost as exc:

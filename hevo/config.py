@@ -16,6 +16,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from hevo.sim.tables import IRTable, TableError, default_ir_table, load_ir_table
 from hevo.sim.world import ACTUATORS, CLEAN_ACTUATOR, MAX_PHASES, SENSORS
 from hevo.tasks import TASKS, Task
 from hevo.tasks.maze import MazeFileError, is_maze_file, split_entry
@@ -67,6 +68,12 @@ class CTRNNOptions(_Strict):
     jbot_compat: bool = True
 
 
+class SensorTables(_Strict):
+    """Measured tables the simulator reads instead of the shipped ones (docs/sensor-tables.md)."""
+
+    ir_table: str | None = None  # a CSV as `hevo calibrate` writes it, relative to the file naming it
+
+
 NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_-]*$")
 MAX_NAME = 64  # a node name becomes a directory, a file and a C identifier
 
@@ -90,6 +97,7 @@ class NodeConfig(_Strict):
     # and mutants of it, instead of random genomes; it must be an evolved node of the same network shape
     start_from: str | None = None
     ctrnn: CTRNNOptions = Field(default_factory=CTRNNOptions)
+    sensors: SensorTables = Field(default_factory=SensorTables)
     evolution: Evolution = Field(default_factory=Evolution)
     posteval: PostEvaluation = Field(default_factory=PostEvaluation)
 
@@ -176,9 +184,14 @@ class NodeConfig(_Strict):
     def input_ids(self) -> list[int]:
         return [SENSORS.index(s) for s in self.inputs]
 
+    def ir_table(self) -> IRTable:
+        """The IR table this node's simulation reads: `sensors.ir_table`, or the shipped one."""
+        path = self.sensors.ir_table
+        return default_ir_table() if path is None else load_ir_table(path)
+
     def make_task(self) -> Task:
         cls = TASKS[self.task]
-        return cls(cls.Opts.model_validate(self.task_options))
+        return cls(cls.Opts.model_validate(self.task_options), ir_table=self.ir_table())
 
     @property
     def max_steps(self) -> int:
@@ -198,6 +211,10 @@ class NodeConfig(_Strict):
         d = self.resolved(for_digest=True)
         if "mazes" in d["task_options"]:  # a maze file counts by its content, not by where it lies
             d["task_options"]["mazes"] = [_maze_digest(e) for e in d["task_options"]["mazes"]]
+        if d["sensors"]["ir_table"] is None:
+            d.pop("sensors")  # keeps the digests of results evolved before the option existed
+        else:
+            d["sensors"]["ir_table"] = _file_digest(d["sensors"]["ir_table"])
         d["evolution"] = {k: v for k, v in d["evolution"].items() if k not in ("generations", "runs")}
         d.pop("posteval")
         if d["start_from"] is None:
@@ -205,17 +222,23 @@ class NodeConfig(_Strict):
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
 
+def _file_digest(path: str) -> str:
+    return f"{Path(path).name}#{hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]}"
+
+
 def _maze_digest(entry: str) -> str:
     name, k = split_entry(entry)
     if not is_maze_file(name):
         return entry
-    content = hashlib.sha256(Path(name).read_bytes()).hexdigest()[:16]
-    return f"{Path(name).name}#{content}" + (f":{k}" if k else "")
+    return _file_digest(name) + (f":{k}" if k else "")
 
 
-def anchor_mazes(data: dict, base: Path) -> dict:
-    """The `task_options.mazes` file entries of a node's raw data made absolute from `base`, the folder of the
-    file that names them (so a tree or node file works from any current directory)."""
+def anchor_files(data: dict, base: Path) -> dict:
+    """The files a node's raw data names (`task_options.mazes` files, `sensors.ir_table`) made absolute from
+    `base`, the folder of the file that names them (so a tree or node file works from any current directory)."""
+    sensors = data.get("sensors")
+    if isinstance(sensors, dict) and isinstance(sensors.get("ir_table"), str):
+        data = {**data, "sensors": {**sensors, "ir_table": str((base / sensors["ir_table"]).resolve())}}
     opts = data.get("task_options")
     if not isinstance(opts, dict) or not isinstance(opts.get("mazes"), list):
         return data
@@ -382,7 +405,7 @@ def load_node(path: str | Path) -> NodeConfig:
     if "nodes" in data and "root" in data:
         raise ConfigError(f"{p}: this is a tree file (it has `nodes:` and `root:`); expected a node file")
     try:
-        node = NodeConfig.model_validate(anchor_mazes(data, p.parent))
+        node = NodeConfig.model_validate(anchor_files(data, p.parent))
     except ValidationError as exc:
         raise ConfigError(format_errors(p, exc, lines)) from None
     if node.start_from is not None:
@@ -399,4 +422,7 @@ def load_node(path: str | Path) -> NodeConfig:
     except MazeFileError as exc:
         line = lines.get(("task_options", "mazes"))
         raise ConfigError(f"{p}:{line}: task_options.mazes: {exc}" if line else f"{p}: {exc}") from None
+    except TableError as exc:
+        line = lines.get(("sensors", "ir_table"), "?")
+        raise ConfigError(f"{p}:{line}: sensors.ir_table: {exc}") from None
     return node

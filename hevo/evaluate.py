@@ -86,8 +86,9 @@ def evaluate(subject: Subject, genomes: np.ndarray, batch: SampleBatch, record: 
     params = replace(task.sim_params(), jbot_compat=node.ctrnn.jbot_compat)
     valid = node.valid_masks()
     out, rec = simulate(
-        genomes, batch, program=subject.program, steps=node.max_steps, params=params, valid=valid, record=record
-    )
+        genomes, batch, program=subject.program, steps=node.max_steps, params=params, valid=valid, record=record,
+        ir_table=task.ir_table,
+    )  # fmt: skip
     shape = (genomes.shape[0], batch.size)
     if valid is not None:
         fit = f_derived(out, task.solved(out), len(task.phases), node.max_steps)

@@ -34,6 +34,7 @@ from hevo.evolve import (
 from hevo.files import atomic_write, dumps, pid_alive
 from hevo.posteval import posteval_subject
 from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
+from hevo.sim.tables import IRTable, default_ir_table
 from hevo.tree import PreprogrammedConfig, ReferenceConfig, Tree
 
 DONE, RUNNING, STALE, MISSING = "done", "running", "stale", "missing"
@@ -213,6 +214,30 @@ def _progress_text(spec: NodeConfig, out: Path) -> str:
     done = [load_run(out, r) for r in range(ev.runs)]
     gens = sum(min(s.generation, ev.generations) for s in done if s is not None)
     return f"{gens}/{ev.runs * ev.generations} generations"
+
+
+def robot_ir_table(tree: Tree) -> IRTable:
+    """The IR table the whole tree was evolved with (its evolved nodes' `sensors.ir_table`, referenced trees'
+    included): the robot's controller converts its readings through it, so the nodes must agree."""
+    used: dict[str | None, list[str]] = {}
+    trees = [tree, *(other for other, _ in tree.references.values())]
+    for t in trees:
+        for name, spec in t.nodes.items():
+            if isinstance(spec, NodeConfig):
+                path = spec.sensors.ir_table
+                key = None if path is None else hashlib.sha256(Path(path).read_bytes()).hexdigest()
+                used.setdefault(key, []).append(f"{name} ({path or 'the shipped table'})")
+    if len(used) > 1:
+        raise ConfigError(
+            f"{tree.path}: the nodes were evolved with different IR tables (sensors.ir_table): "
+            + "; ".join(", ".join(v) for v in used.values())
+            + ". They run on one robot, whose readings are converted through one table: give them the same one"
+        )
+    for t in trees:
+        for spec in t.nodes.values():
+            if isinstance(spec, NodeConfig):
+                return spec.ir_table()
+    return default_ir_table()
 
 
 def with_overrides(tree: Tree, **over: int | None) -> Tree:

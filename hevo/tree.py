@@ -13,8 +13,9 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from hevo.config import MAX_NAME, NAME, ConfigError, NodeConfig, anchor_mazes, format_errors, read_yaml
+from hevo.config import MAX_NAME, NAME, ConfigError, NodeConfig, anchor_files, format_errors, read_yaml
 from hevo.preprogrammed import BEHAVIOURS, Behaviour, behaviour_from
+from hevo.sim.tables import TableError
 from hevo.tasks.maze import MazeFileError
 
 KINDS = ("evolved-primitive", "evolved-arbitrator", "preprogrammed", "reference")
@@ -179,7 +180,7 @@ def load_tree(path: str | Path, _seen: tuple[Path, ...] = ()) -> Tree:
             elif kind == "reference":
                 spec = ReferenceConfig.model_validate(body)
             else:
-                spec = NodeConfig.model_validate(anchor_mazes(_deep_merge(head.defaults, body), p.parent))
+                spec = NodeConfig.model_validate(anchor_files(_deep_merge(head.defaults, body), p.parent))
                 try:
                     spec.make_task()
                 except ValidationError as exc:
@@ -190,6 +191,9 @@ def load_tree(path: str | Path, _seen: tuple[Path, ...] = ()) -> Tree:
             continue
         except MazeFileError as exc:
             errors.append(f"{where(*key, 'task_options', 'mazes')}: nodes.{name}.task_options.mazes: {exc}")
+            continue
+        except TableError as exc:
+            errors.append(f"{where(*key, 'sensors', 'ir_table')}: nodes.{name}.sensors.ir_table: {exc}")
             continue
         nodes[name] = spec
     if errors:

@@ -27,6 +27,7 @@ from hevo.codegen.inputs import FlashDetector, ir_input, ir_inverse
 from hevo.epuck import AMBIENT_INDEX, IR_INDEX
 from hevo.program import Controller, Program
 from hevo.robot.protocol import Link, ProtocolError
+from hevo.sim.tables import IRTable
 from hevo.sim.world import SENSORS
 
 RETRIES = 4
@@ -107,16 +108,17 @@ def run(
     near: Callable[[], bool] = lambda: False,
     jbot_compat: bool = True,
     ended: Callable[[], str | None] = lambda: None,
+    ir_table: IRTable | None = None,
 ) -> Summary:
     """`ended` is asked every cycle whether the episode is over (the virtual e-puck's outcome file): when it
     says how, the run stops there, motors off, as a clean end."""
     with stop_on_signals():
-        return _run(program, connect, duration_s, period_s, log, near, jbot_compat, ended)
+        return _run(program, connect, duration_s, period_s, log, near, jbot_compat, ended, ir_table)
 
 
-def _run(program, connect, duration_s, period_s, log, near, jbot_compat, ended) -> Summary:
+def _run(program, connect, duration_s, period_s, log, near, jbot_compat, ended, ir_table) -> Summary:
     ctrl = Controller(program, jbot_compat=jbot_compat)
-    inv = ir_inverse()
+    inv = ir_inverse(ir_table)  # the readings converted through the table the tree was evolved with
     flashes = (FlashDetector(), FlashDetector())
     logf = open(log, "w", buffering=1) if log else None  # noqa: SIM115 - line-buffered: a kill keeps every cycle
     try:

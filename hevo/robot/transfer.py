@@ -36,7 +36,7 @@ class TransferRow:
 def run_in_pymunk(prog: Program, robot: VirtualEpuck, steps: int, jbot: bool = True) -> tuple[bool, int]:
     """Whether the tree solved the robot's sample, and the phase it ended in."""
     ctrl = Controller(prog, jbot_compat=jbot)
-    inv = ir_inverse()
+    inv = ir_inverse(robot.table)
     flashes = (FlashDetector(), FlashDetector())
     speeds = (0, 0)
     for _ in range(steps):
@@ -59,13 +59,13 @@ def transfer_check(subject: Subject, per_config: int) -> list[TransferRow]:
     spec, task = subject.config, subject.task
     batch = posteval_samples(subject, per_config)
     params = task.sim_params()
-    out, _ = simulate(np.zeros((1, 0)), batch, program=subject.program, steps=spec.max_steps, params=params)
+    out, _ = simulate(
+        np.zeros((1, 0)), batch, program=subject.program, steps=spec.max_steps, params=params, ir_table=task.ir_table
+    )
     solved_batched = task.solved(out)
-    runs = [
-        run_in_pymunk(subject.program, VirtualEpuck(batch, s, params, seed=int(batch.seeds[s] % 2**32)),
-                      spec.max_steps, spec.ctrnn.jbot_compat)
-        for s in range(batch.size)
-    ]  # fmt: skip
+    robots = [VirtualEpuck(batch, s, params, seed=int(batch.seeds[s] % 2**32), ir_table=task.ir_table)
+              for s in range(batch.size)]  # fmt: skip
+    runs = [run_in_pymunk(subject.program, r, spec.max_steps, spec.ctrnn.jbot_compat) for r in robots]
     solved_pymunk = np.array([r[0] for r in runs])
     phase_pymunk = np.array([r[1] for r in runs])
     later = range(1, len(task.phases))

@@ -32,7 +32,7 @@ import pymunk
 from hevo.epuck import IR_DEG, IR_INDEX, STEP_M
 from hevo.evaluate import keyed
 from hevo.sim.params import SimParams
-from hevo.sim.tables import IR_MAX_CM, default_ir_table, ir_raw, raw_to_input
+from hevo.sim.tables import IRTable, default_ir_table, ir_raw, raw_to_input
 from hevo.sim.world import AXLE, DT, REGION_ADVANCE, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS, SampleBatch
 from hevo.tasks import TASKS
 
@@ -56,11 +56,13 @@ class Outcome:
 class VirtualEpuck:
     """One robot in sample `index` of a batch (the batched simulator's arena), in pymunk."""
 
-    def __init__(self, batch: SampleBatch, index: int, params: SimParams, seed: int = 0):
+    def __init__(
+        self, batch: SampleBatch, index: int, params: SimParams, seed: int = 0, ir_table: IRTable | None = None
+    ):
         self.batch = b = _one(batch, index)
         self.params = params
         self.rng = np.random.default_rng(seed)
-        self.table = default_ir_table()
+        self.table = ir_table if ir_table is not None else default_ir_table()
         self.space = pymunk.Space()
         for x0, y0, x1, y1 in b.rects[b.rect_start[0] : b.rect_start[1]]:
             box = pymunk.Poly(self.space.static_body, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)])
@@ -100,9 +102,12 @@ class VirtualEpuck:
         self.trail: deque[tuple[float, float]] = deque(maxlen=params.teammate_lag + 1)
 
     @classmethod
-    def for_task(cls, task: str, seed: int = 0, config: int = 0, rules: str = "jbotevolver") -> VirtualEpuck:
-        t = TASKS[task](TASKS[task].Opts(rules=rules))
-        return cls(t.samples([keyed(seed, 7, config)], [config % t.n_configs]), 0, t.sim_params(), seed)
+    def for_task(
+        cls, task: str, seed: int = 0, config: int = 0, rules: str = "jbotevolver", ir_table: IRTable | None = None
+    ) -> VirtualEpuck:
+        t = TASKS[task](TASKS[task].Opts(rules=rules), ir_table=ir_table)
+        batch = t.samples([keyed(seed, 7, config)], [config % t.n_configs])
+        return cls(batch, 0, t.sim_params(), seed, ir_table=t.ir_table)
 
     # ---- physics
     def step(self, left: int, right: int) -> None:
@@ -190,7 +195,7 @@ class VirtualEpuck:
                 vals.append(raw_to_input(t.distances_cm, t.avg, raw * gain))
             v = float(np.mean(sorted(vals, reverse=True)[:4]))
             # the calibrated raw value the robot reports: the avg row at the distance this reading stands for
-            d = IR_MAX_CM * (1 - v)
+            d = t.distances_cm[-1] * (1 - v)
             out.append(int(round(np.interp(d, t.distances_cm, t.avg))) if v > 0 else int(self.rng.integers(0, 6)))
         return out
 

@@ -60,7 +60,15 @@ from hevo.sim.params import (
     SimParams,
 )
 from hevo.sim.rng import normal, uniform
-from hevo.sim.tables import default_ir_table, default_light_table, ir_raw, ir_raw_jbot, light_input, raw_to_input
+from hevo.sim.tables import (
+    IRTable,
+    default_ir_table,
+    default_light_table,
+    ir_raw,
+    ir_raw_jbot,
+    light_input,
+    raw_to_input,
+)
 from hevo.sim.world import (
     AXLE,
     COLLIDED,
@@ -644,10 +652,12 @@ def simulate(
     pairs: tuple[np.ndarray, np.ndarray] | None = None,
     record: int = 0,
     fixed: FixedProgram | None = None,
+    ir_table: IRTable | None = None,
 ) -> tuple[Outcomes, Recording | None]:
     """Evaluate every genome (written into the program's evolving node) on every sample, or on the given
     (genome, sample) pairs.  `valid[phase]` is the bit mask of the root arbitrator's children that are valid in
     that phase (derived fitness).  With `fixed` (the quantised `program`), the fixed-point controller runs.
+    `ir_table` is the IR sensors' table (default: the shipped one, docs/sensor-tables.md).
 
     Returns per-episode outcomes in genome-major order (episode = g * S + s) for the full cross product.
     """
@@ -661,7 +671,9 @@ def simulate(
     else:
         ep_g, ep_s = (np.asarray(a, dtype=np.int64) for a in pairs)
     n_e = ep_g.shape[0]
-    tab = default_ir_table()
+    tab = ir_table if ir_table is not None else default_ir_table()
+    if batch.ir_rows.size and batch.ir_rows.max() >= tab.ref.shape[0]:
+        raise ValueError(f"the samples draw IR row {batch.ir_rows.max()}; the table has {tab.ref.shape[0]}")
     ltab = default_light_table()
     grid = batch.grid()
     vmask = np.zeros(MAX_PHASES, dtype=np.int64) if valid is None else np.asarray(valid, dtype=np.int64)

@@ -18,9 +18,6 @@ import numpy as np
 
 from hevo.sim.jitopts import FASTMATH
 
-IR_MAX_CM = 12.0  # the table's last distance; input = 1 - d'/12
-IR_FLOOR_RAW = 9.405  # raw value at 12 cm in the avg row: at or below it the input is 0
-
 
 @dataclass(frozen=True)
 class IRTable:
@@ -116,23 +113,24 @@ def ir_raw(dist: np.ndarray, ref: np.ndarray, std: np.ndarray, d: float, z: floa
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def raw_to_input(dist: np.ndarray, avg: np.ndarray, raw: float) -> float:
-    """Network input from a raw IR value: inverse interpolation in the avg row, then 1 - d'/12.
+    """Network input from a raw IR value: inverse interpolation in the avg row, then 1 - d'/D, D the table's
+    last distance (12 cm); at or below the avg row's value there (its floor), 0.
 
     The avg row is not monotone at its far end (8.75 at 11 cm, 9.405 at 12 cm); the first segment from 0 cm
     that brackets `raw` is used, as JBotEvolver did.
     """
-    if raw <= IR_FLOOR_RAW:
+    n = dist.shape[0]
+    if raw <= avg[n - 1]:
         return 0.0
     if raw >= avg[0]:
         return 1.0
-    n = dist.shape[0]
     for i in range(1, n):
         hi = avg[i - 1]
         lo = avg[i]
         if lo <= raw <= hi:
             f = (hi - raw) / (hi - lo) if hi > lo else 0.0
             d = dist[i - 1] + f * (dist[i] - dist[i - 1])
-            v = 1.0 - d / IR_MAX_CM
+            v = 1.0 - d / dist[n - 1]
             return v if v > 0.0 else 0.0
     return 0.0
 

@@ -15,7 +15,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field
 
 from hevo.sim.outcomes import Outcomes
 from hevo.sim.params import SimParams
-from hevo.sim.tables import default_ir_table
+from hevo.sim.tables import IRTable, default_ir_table
 from hevo.sim.world import COLLIDED, REACHED_GOAL, SampleBatch, SampleBuilder
 from hevo.tasks.fitness import f_exit_room, f_maze, f_monolithic, f_two_rooms
 from hevo.tasks.maze import add_maze_sample, load_maze, maze_configs, turns_beside_straight_way
@@ -52,10 +52,10 @@ RULES: dict[str, dict[str, object]] = {
 }
 
 
-def ir_rows_drawn(rules: str) -> int:
+def ir_rows_drawn(rules: str, table: IRTable) -> int:
     """How many of the IR table's reference rows a sample's sensors draw from: JBotEvolver's configs take the
-    four rows of one robot (`fixedsensor=1, randomizedreferences=0`: e-puck 2419), hevo 0.1 any row."""
-    names = default_ir_table().names
+    rows of one robot (`fixedsensor=1, randomizedreferences=0`: e-puck 2419, the table's first), hevo 0.1 any."""
+    names = table.names
     if rules == "hevo-0.1":
         return len(names)
     robot = names[0].split("/")[0]
@@ -104,8 +104,9 @@ class Task:
     select_by: ClassVar[str] = "solve_rate"  # how post-evaluation picks a node's best run (or "fitness")
     in_pymunk: ClassVar[bool] = True  # the virtual e-puck's world models this arena (hevo.robot.virtual)
 
-    def __init__(self, options: Options | None = None):
+    def __init__(self, options: Options | None = None, ir_table: IRTable | None = None):
         self.opts = options if options is not None else self.Opts()
+        self.ir_table = ir_table if ir_table is not None else default_ir_table()  # what the IR sensors read
 
     @property
     def n_configs(self) -> int:
@@ -125,7 +126,7 @@ class Task:
 
     def samples(self, seeds: Sequence[np.random.SeedSequence], cfgs: Sequence[int]) -> SampleBatch:
         b = SampleBuilder()
-        n_rows = ir_rows_drawn(self.opts.rules)
+        n_rows = ir_rows_drawn(self.opts.rules, self.ir_table)
         for ss, cfg in zip(seeds, cfgs, strict=True):
             self._add(b, np.random.default_rng(ss), int(cfg), n_rows)
         return b.build()
@@ -160,8 +161,8 @@ class MazeTask(Task):
         """Of the cells off the path, only the other paths' exits are wrong: JBotEvolver's forbidden squares."""
         return self.opts.rules == "jbotevolver"
 
-    def __init__(self, options: Options | None = None):
-        super().__init__(options)
+    def __init__(self, options: Options | None = None, ir_table: IRTable | None = None):
+        super().__init__(options, ir_table)
         self.configs = maze_configs(self.opts.mazes, mirror=self.mirror)
 
     @property
@@ -303,8 +304,8 @@ class _RescueArena(Task):
     Opts = RescueOpts
     mode: ClassVar[str]
 
-    def __init__(self, options: Options | None = None):
-        super().__init__(options)
+    def __init__(self, options: Options | None = None, ir_table: IRTable | None = None):
+        super().__init__(options, ir_table)
         self.maze = load_maze(self.opts.maze)
 
     @property
