@@ -847,7 +847,9 @@ def status(tree_file, as_json, results, runs, generations, population, samples, 
     table.add_column("state", no_wrap=True)
     table.add_column("detail")
     table.add_column("best", justify="right", no_wrap=True)
-    table.add_column("fresh", justify="right", no_wrap=True)
+    fresh = any(r.fresh_solve_rate is not None for r in rows)  # results from hevo 0.2 on: the column fits then
+    if fresh:
+        table.add_column("fresh", justify="right", no_wrap=True)
     table.add_column("mean", justify="right", no_wrap=True)
     short = {"evolved-primitive": "primitive", "evolved-arbitrator": "arbitrator"}
     colour = {"done": "green", "running": "cyan", "stale": "yellow", "missing": "red"}
@@ -858,7 +860,7 @@ def status(tree_file, as_json, results, runs, generations, population, samples, 
     for r in rows:
         table.add_row(
             r.name, short.get(r.kind, r.kind), f"[{colour[r.state]}]{r.state}[/]", r.detail, pct(r.best_solve_rate),
-            pct(r.fresh_solve_rate), pct(r.mean_solve_rate),
+            *([pct(r.fresh_solve_rate)] if fresh else []), pct(r.mean_solve_rate),
         )  # fmt: skip
     Console().print(table)
 

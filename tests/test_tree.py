@@ -323,3 +323,23 @@ def test_a_result_file_is_trusted_only_as_written(tmp_path, edit):
     assert "solve-maze.json" in out.output and (
         "hash" in out.output or "finite" in out.output or "not a hevo" in out.output
     )
+
+
+@pytest.mark.parametrize("tree", ["rescue", "tmaze-hybrid", "cleaning", "rescue-fig4"])
+def test_status_of_the_shipped_trees_fits_80_columns(tree, monkeypatch):
+    """Kinds and figures never cut; a done evolved node on one line (a reference or a waiting node's longer
+    detail may wrap)."""
+    monkeypatch.setenv("COLUMNS", "80")
+    r = CliRunner().invoke(main, ["status", str(ROOT / "examples" / tree / "tree.yaml")], terminal_width=80)
+    assert r.exit_code == 0, r.output
+    lines = r.output.rstrip("\n").splitlines()
+    assert max(len(line) for line in lines) <= 80
+    rows = {line.split("│")[1].strip(): line for line in lines if line.startswith("│ ") and line.split("│")[1].strip()}
+    t = load_tree(ROOT / "examples" / tree / "tree.yaml")
+    res = Resolver(t)
+    for name in t.order():
+        st = res.status(name)
+        cells = [c.strip() for c in rows[name].split("│")[1:-1]]
+        assert cells[1] in ("primitive", "arbitrator", "preprogrammed", "reference"), cells  # the kind, whole
+        if st.state == "done" and st.kind.startswith("evolved"):
+            assert cells[3] == st.detail and cells[4].endswith("%"), cells
