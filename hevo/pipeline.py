@@ -48,15 +48,25 @@ def result_path(tree: Tree, name: str) -> Path:
     return tree.results_dir / f"{name}.json"
 
 
+# the fields every reader of a result needs (docs/results.md)
+RESULT_KEYS = ("genome", "layout", "key", "hash", "run", "generation", "best_solve_rate", "mean_solve_rate", "posteval")
+
+
 def read_result(tree: Tree, name: str) -> dict | None:
     p = result_path(tree, name)
     if not p.exists():
         return None
     try:
         r = json.loads(p.read_text(encoding="utf-8"))
+        missing = [k for k in RESULT_KEYS if k not in r]
+        if missing:
+            raise ConfigError(f"{p}: a node result without {', '.join(missing)}; delete it to re-evolve {name!r}")
         genome, layout = r["genome"], r["layout"]
-        r["key"], r["hash"]  # noqa: B018 - the fields every reader needs
         g = np.asarray(genome, dtype=np.float64)
+        for k in ("best_solve_rate", "mean_solve_rate"):
+            if not 0.0 <= float(r[k]) <= 1.0:
+                raise ValueError(k)
+        int(r["run"]), int(r["generation"])
     except (OSError, ValueError, KeyError, TypeError):
         raise ConfigError(f"{p}: not a hevo node result; delete it to re-evolve {name!r}") from None
     # trusted only as written: the hash is of the genome it stores, every gene a finite number in range

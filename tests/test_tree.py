@@ -343,3 +343,25 @@ def test_status_of_the_shipped_trees_fits_80_columns(tree, monkeypatch):
         assert cells[1] in ("primitive", "arbitrator", "preprogrammed", "reference"), cells  # the kind, whole
         if st.state == "done" and st.kind.startswith("evolved"):
             assert cells[3] == st.detail and cells[4].endswith("%"), cells
+
+
+@pytest.mark.parametrize(
+    "tamper, pattern",
+    [
+        (lambda r: r.update(genome=[-g for g in r["genome"]]), r"its genome does not match its hash"),
+        (lambda r: r["genome"].__setitem__(0, float("nan")), r"not a list of finite genes"),
+        (lambda r: r.pop("run"), r"a node result without run"),
+        (lambda r: r.update(best_solve_rate=7), r"not a hevo node result"),
+    ],
+)
+def test_a_tampered_result_is_refused_not_trusted(tmp_path, tamper, pattern):
+    import shutil
+
+    shutil.copytree(ROOT / "examples/tmaze-hybrid", tmp_path / "t")
+    p = tmp_path / "t" / "trained" / "solve-maze.json"
+    r = json.loads(p.read_text())
+    tamper(r)
+    p.write_text(json.dumps(r))
+    res = CliRunner().invoke(main, ["status", str(tmp_path / "t" / "tree.yaml")])
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    assert re.search(pattern, " ".join(res.output.split())), res.output
