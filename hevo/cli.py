@@ -213,13 +213,20 @@ def load_scaled_tree(tree_file: str, results: str | None = None, work: str | Non
 
 
 def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, results, work) -> None:
-    from hevo.pipeline import Resolver, evolve_tree
+    from hevo.pipeline import Resolver, evolve_tree, plan
 
     t_start = time.perf_counter()
     try:
         tree = load_scaled_tree(config, results, work, **over)
         if results:
             console.print(f"selected results in {tree.results_dir}", soft_wrap=True)  # a path stays one word
+        if start is not None and only is not None:
+            raise ConfigError("--only and --from: give one (--only evolves one node, --from a node and its ancestors)")
+        if start is not None:  # say what --from will throw away before it does
+            order, forced = plan(tree, None, start)
+            again = [n for n in order if n in forced and hasattr(tree.nodes[n], "evolution")]
+            console.print(f"--from {start}: re-evolving {', '.join(again)} from scratch (their run directories are "
+                          "emptied), then what else is missing or stale")  # fmt: skip
         with Progress(*_progress_columns(), console=console, transient=False) as bar:
 
             def announce(name: str, msg: str) -> None:

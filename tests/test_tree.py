@@ -106,6 +106,10 @@ def test_cli_status_and_evolve(tmp_path, monkeypatch):
     assert got["left"] == "done" and got["back"] == "missing"
     r = CliRunner().invoke(main, ["evolve", str(p), "--out", "x"])
     assert r.exit_code == 2 and "--out is for a node file" in r.output
+    r = CliRunner().invoke(main, ["evolve", str(p), "--only", "left", "--from", "left"])
+    assert r.exit_code == 2 and "--only and --from: give one" in r.output
+    r = CliRunner().invoke(main, ["evolve", str(p), "--from", "back", "--generations", "1"])
+    assert "--from back: re-evolving back, top from scratch" in " ".join(r.output.split()), r.output
 
 
 @pytest.mark.parametrize(
