@@ -16,6 +16,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from hevo.files import NotText, read_input_text
 from hevo.sim.tables import IRTable, TableError, default_ir_table, load_ir_table
 from hevo.sim.world import ACTUATORS, CLEAN_ACTUATOR, MAX_PHASES, SENSORS
 from hevo.tasks import TASKS, Task
@@ -277,7 +278,6 @@ def _line_map(node: yaml.Node, path: tuple = (), out: dict | None = None) -> dic
     return out
 
 
-MAX_YAML_BYTES = 1 << 20  # a tree or node file is a few kilobytes
 MAX_YAML_VALUES = 100_000  # values after alias expansion: aliases cannot make a small file huge
 MAX_YAML_DEPTH = 64
 
@@ -311,21 +311,15 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[tuple, int]]:
     file can hang or exhaust the reader; every problem is a ConfigError naming the file."""
     p = Path(path)
     try:
-        raw = p.read_bytes()
+        text = read_input_text(p, "a tree or node file")
     except FileNotFoundError:
         raise ConfigError(f"{p}: no such file") from None
     except IsADirectoryError:
         raise ConfigError(f"{p}: a directory, expected a YAML file") from None
     except OSError as exc:
         raise ConfigError(f"{p}: cannot read ({exc.strerror})") from None
-    if len(raw) > MAX_YAML_BYTES:
-        raise ConfigError(f"{p}: {len(raw)} bytes; a tree or node file is far smaller (at most {MAX_YAML_BYTES})")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise ConfigError(f"{p}: not a text file (expected YAML in UTF-8)") from None
-    if "\x00" in text:
-        raise ConfigError(f"{p}: not a text file (NUL bytes; expected YAML in UTF-8)")
+    except NotText as exc:
+        raise ConfigError(str(exc)) from None
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
         if root is not None:

@@ -49,5 +49,27 @@ def pid_alive(pid: int) -> bool:
     return True
 
 
+MAX_INPUT_BYTES = 1 << 20  # tree, node, maze and sensor-table files are a few kilobytes
+
+
+class NotText(ValueError):
+    """A file a user gave that is too large, or not UTF-8 text; the message names it."""
+
+
+def read_input_text(path: Path, what: str, max_bytes: int = MAX_INPUT_BYTES) -> str:
+    """The text of an input file, bounded in size and checked to be UTF-8 without NUL bytes, so no reader
+    parses a binary or huge file.  OSError (missing, unreadable) is left to the caller, which knows what to say."""
+    raw = Path(path).read_bytes()
+    if len(raw) > max_bytes:
+        raise NotText(f"{path}: {len(raw)} bytes; {what} is far smaller (at most {max_bytes})")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise NotText(f"{path}: not a text file (expected {what} in UTF-8)") from None
+    if "\x00" in text:
+        raise NotText(f"{path}: not a text file (NUL bytes; expected {what} in UTF-8)")
+    return text
+
+
 def atomic_write_text(path: Path, text: str) -> None:
     atomic_write(path, text.encode("utf-8"))

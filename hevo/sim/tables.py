@@ -16,6 +16,7 @@ from pathlib import Path
 import numba as nb
 import numpy as np
 
+from hevo.files import NotText, read_input_text
 from hevo.sim.jitopts import FASTMATH
 
 
@@ -43,10 +44,7 @@ def load_ir_table(path: str | Path | None = None) -> IRTable:
         if path is None:
             text = resources.files("hevo.data").joinpath("epuck_ir_samples.csv").read_text()
         else:
-            raw = Path(path).read_bytes()
-            if len(raw) > 1 << 20:
-                raise TableError(f"{path}: {len(raw)} bytes; an IR table is far smaller")
-            text = raw.decode("utf-8")
+            text = read_input_text(Path(path), "an IR table")
         rows = [r for r in csv.reader(line for line in text.splitlines() if not line.startswith("#"))]
         header, body = rows[0], [r for r in rows[1:] if r]
         if header[:3] != ["kind", "robot", "sensor"]:
@@ -69,6 +67,8 @@ def load_ir_table(path: str | Path | None = None) -> IRTable:
                 raise TableError(f"{where}: row {n}: kind {kind!r}, expected avg, ref or std")
     except TableError:
         raise
+    except NotText as exc:
+        raise TableError(str(exc)) from None
     except FileNotFoundError:
         raise TableError(f"{where}: no such IR table") from None
     except (OSError, UnicodeDecodeError, ValueError, IndexError) as exc:

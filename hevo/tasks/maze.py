@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hevo.files import NotText, read_input_text
 from hevo.sim.world import REGION_GOAL, REGION_NEUTRAL, REGION_WRONG, SampleBuilder, sensor_personality
 
 CELL = 0.3
@@ -85,7 +86,6 @@ def _union(spans: list[tuple[float, float]]) -> list[tuple[float, float]]:
     return [(a, b) for a, b in out]
 
 
-MAX_MAZE_BYTES = 1 << 20
 MAX_CELL = 1000  # cell coordinates, in cells (300 m)
 
 
@@ -120,13 +120,10 @@ def shipped_mazes() -> list[str]:
 
 def load_maze(name: str) -> Maze:
     path = maze_path(name)
-    raw = path.read_bytes()
-    if len(raw) > MAX_MAZE_BYTES:
-        raise MazeFileError(f"{path}: {len(raw)} bytes; a maze file is far smaller (at most {MAX_MAZE_BYTES})")
     try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise MazeFileError(f"{path}: not a text file (expected a maze file in UTF-8, docs/mazes.md)") from None
+        text = read_input_text(path, "a maze file (docs/mazes.md)")
+    except NotText as exc:
+        raise MazeFileError(str(exc)) from None
     cells, walls, paths, lights, buttons = [], [], [], [], []
     for lineno, line in enumerate(text.splitlines(), 1):
         line = line.strip()
