@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import signal
 import sys
 import time
 from collections.abc import Iterable
@@ -16,9 +17,9 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from hevo.config import ConfigError, NodeConfig, load_node, with_evolution
-from hevo.files import atomic_write_text, dumps
+from hevo.exits import ExitCode
+from hevo.files import dumps
 
-EXIT_BAD_INPUT = 2
 console = Console(stderr=True)
 
 
@@ -29,7 +30,7 @@ def _name_column(table: Table, names: Iterable[str]) -> None:
 
 def _fail(msg: str) -> None:
     console.print(f"[bold red]error:[/] {escape(msg)}", highlight=False, soft_wrap=True)
-    sys.exit(EXIT_BAD_INPUT)
+    sys.exit(ExitCode.BAD_INPUT)
 
 
 def _threads(n: int | None) -> None:
@@ -41,7 +42,19 @@ def _threads(n: int | None) -> None:
         numba.set_num_threads(n)
 
 
-@click.group(context_settings={"show_default": True, "max_content_width": 100})
+class _Commands(click.Group):
+    """Ctrl-C ends any command with 130, as the shell reports SIGINT, instead of click's "Aborted!" and 1 (which
+    means DIFFERS here); a command with something to stop (hevo offboard's motors) stops it first itself."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except KeyboardInterrupt:
+            console.print("interrupted; an evolution resumes from its last checkpoint on the next hevo evolve")
+            sys.exit(ExitCode.signalled(signal.SIGINT))
+
+
+@click.group(cls=_Commands, context_settings={"show_default": True, "max_content_width": 100})
 @click.version_option(package_name="hevo")
 def main() -> None:
     """Evolve hierarchical e-puck controllers (Duarte, Oliveira & Christensen 2015)."""
@@ -103,7 +116,9 @@ def evolve(
 
     Re-running resumes where it stopped; in a tree only missing or stale nodes are evolved.
     """
-    over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
+    from hevo.pipeline import Scale
+
+    scale = Scale(results, runs, generations, population, samples, seed)
     try:
         _threads(threads)
         from hevo.tree import is_tree_file
@@ -113,39 +128,33 @@ def evolve(
             raise ConfigError("--out is for a node file; a tree names its directories (`results:`, `work:`)")
         if not tree_file and (start or only or results or work):
             raise ConfigError(f"{config}: --from, --only, --results and --work need a tree file (with `nodes:`)")
-        if tree_file and not results:  # a run with overrides never writes the tree's own (shipped) results
-            from hevo.pipeline import overridden_results
-            from hevo.tree import load_tree
-
-            where = overridden_results(load_tree(config), **over)
-            results = str(where) if where is not None else None
     except ConfigError as exc:
         _fail(str(exc))
     if cluster:
-        _evolve_on_cluster(config, tree_file, over, start, only, results, work, out, cluster, cluster_config)
+        _evolve_on_cluster(config, tree_file, scale, start, only, work, out, cluster, cluster_config)
     elif tree_file:
-        _evolve_tree(config, over, start, only, results, work)
+        _evolve_tree(config, scale, start, only, work)
     else:
-        _evolve_node(config, over, out)
+        _evolve_node(config, scale, out)
 
 
-def _evolve_on_cluster(config, tree_file, over, start, only, results, work, out, spec, spec_config) -> None:
+def _evolve_on_cluster(config, tree_file, scale, start, only, work, out, spec, spec_config) -> None:
     from hevo.cluster import TreeRef, evolve_tree_distributed, make_client, node_run_task
 
     t_start = time.perf_counter()
-    overrides = tuple(sorted((k, v) for k, v in over.items() if v is not None))
+    overrides = tuple(sorted(scale.overrides().items()))
     client = None
     try:
         client, threads = make_client(spec, spec_config)
         console.print(f"dask cluster {spec}: {len(client.scheduler_info()['workers'])} worker(s)")
         if tree_file:
-            ref = TreeRef(str(Path(config).resolve()), overrides, results, work)
+            ref = TreeRef(str(Path(config).resolve()), overrides, scale.results, work)
             evolved = evolve_tree_distributed(
                 client, ref, only, start, threads, announce=lambda n, m: console.print(f"[bold]{n}[/]: {m}")
             )
             console.print(f"{len(evolved)} node(s) evolved in {time.perf_counter() - t_start:.1f} s on {spec}")
         else:
-            node = with_evolution(load_node(config), config, **over)
+            node = with_evolution(load_node(config), config, **scale.overrides())
             out_dir = Path(out) if out else Path("runs") / node.name
             from hevo.evolve import prepare_output
 
@@ -176,8 +185,18 @@ def _evolve_on_cluster(config, tree_file, over, start, only, results, work, out,
 
 
 def scale_options(f):
-    """--results and the evolution overrides, the same on every command that reads a tree's results: a tree
-    evolved with overrides is found again by giving the same overrides (or its --results)."""
+    """--results and the evolution overrides, the same on every command that reads a tree's results, handed to
+    the command as one `scale` (pipeline.Scale): a tree evolved with overrides is found again by the same ones."""
+    import functools
+
+    from hevo.pipeline import Scale
+
+    names = ("results", "runs", "generations", "population", "samples", "seed")
+
+    @functools.wraps(f)
+    def with_scale(**kw):
+        return f(scale=Scale(**{k: kw.pop(k) for k in names}), **kw)
+
     opts = [
         click.option(
             "--results",
@@ -191,34 +210,17 @@ def scale_options(f):
         click.option("--seed", type=int, help="override: master seed"),
     ]
     for opt in reversed(opts):
-        f = opt(f)
-    return f
+        with_scale = opt(with_scale)
+    return with_scale
 
 
-def load_scaled_tree(tree_file: str, results: str | None = None, work: str | None = None, **over: int | None):
-    """A tree with the overrides applied and its results directory: --results, else the overrides' own
-    (pipeline.overridden_results), else the tree's."""
-    from dataclasses import replace
-
-    from hevo.pipeline import overridden_results, with_overrides
-    from hevo.tree import load_tree
-
-    tree = with_overrides(load_tree(tree_file), **over)
-    where = Path(results) if results else overridden_results(tree, **over)
-    if where is not None:
-        tree = replace(tree, results_dir=where)
-    if work:
-        tree = replace(tree, work_dir=Path(work))
-    return tree
-
-
-def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, results, work) -> None:
+def _evolve_tree(config: str, scale, start: str | None, only: str | None, work: str | None) -> None:
     from hevo.pipeline import Resolver, evolve_tree, plan
 
     t_start = time.perf_counter()
     try:
-        tree = load_scaled_tree(config, results, work, **over)
-        if results:
+        tree = scale.tree(config, work)
+        if scale.results or scale.overrides():
             console.print(f"selected results in {tree.results_dir}", soft_wrap=True)  # a path stays one word
         if start is not None and only is not None:
             raise ConfigError("--only and --from: give one (--only evolves one node, --from a node and its ancestors)")
@@ -252,12 +254,12 @@ def _evolve_tree(config: str, over: dict, start: str | None, only: str | None, r
     console.print(f"{len(evolved)} node(s) evolved in {time.perf_counter() - t_start:.1f} s")
 
 
-def _evolve_node(config: str, over: dict, out: str | None) -> None:
+def _evolve_node(config: str, scale, out: str | None) -> None:
     from hevo.evaluate import Subject
     from hevo.evolve import check_writable, evolve_run, load_run, prepare_output, run_lock
 
     try:
-        node = with_evolution(load_node(config), config, **over)
+        node = with_evolution(load_node(config), config, **scale.overrides())
         out_dir = Path(out) if out else Path("runs") / node.name
         check_writable(out_dir, "checkpoints")
         prepare_output(node, out_dir)
@@ -284,41 +286,6 @@ def _evolve_node(config: str, over: dict, out: str | None) -> None:
     console.print(f"done in {time.perf_counter() - t_start:.1f} s; next: hevo posteval {out_dir}")
 
 
-EXIT_DOES_NOT_FIT = 3
-
-
-def _verify(fp, prog, task, out_dir: Path, prefix: str, steps: int, jbot: bool, ir) -> dict:
-    """The generated C on every target there is a toolchain for, on every stream, against the Python reference."""
-    from hevo.codegen.harness import HarnessError, verify
-
-    try:
-        got = verify(fp, prog, task, out_dir, prefix, steps, jbot, ir)
-    except HarnessError as exc:
-        _fail(f"verification: {exc}")
-    for target, res in got.items():
-        text = res if isinstance(res, str) else ", ".join(f"{k} {v}" for k, v in res.items())
-        console.print(f"{target}: {steps} control cycles per stream: {text}")
-    if any(isinstance(r, dict) and "DIFFERS" in r.values() for r in got.values()):
-        _fail(f"the generated C differs from the Python fixed-point reference: {got}")
-    return got
-
-
-def _robot_can_feed(prog, tree_file) -> None:
-    """Refuse a tree that reads inputs the e-puck has no sensor for: on the robot they would stay 0."""
-    from hevo.epuck import ROBOT_INPUTS
-    from hevo.sim.world import SENSORS
-
-    missing = [SENSORS[i] for i in sorted(prog.sensors_read()) if SENSORS[i] not in ROBOT_INPUTS]
-    if missing:
-        raise ConfigError(
-            f"{tree_file}: the tree reads {', '.join(missing)}, which the e-puck has no sensor for (it has "
-            f"{', '.join(ROBOT_INPUTS)}); it runs in simulation only"
-        )
-
-
-RAM_BUDGET = {"epuck1": 2048, "epuck2": 65536}  # bytes the controller may use beside the firmware
-
-
 @main.command()
 @click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
 @click.option("--target", default="epuck", help="what to generate for (epuck)")
@@ -329,78 +296,30 @@ RAM_BUDGET = {"epuck1": 2048, "epuck2": 65536}  # bytes the controller may use b
 @click.option("--verify", type=int, metavar="STEPS", help="check the C bit for bit on host, AVR and Cortex-M4")
 @click.option("--json", "as_json", is_flag=True, help="print the footprint report as one JSON object")
 @scale_options
-def export(
-    tree_file, target, robot, out, ram_budget, no_cycles, verify, as_json, results, runs, generations, population,
-    samples, seed,
-) -> None:  # fmt: skip
+def export(tree_file, target, robot, out, ram_budget, no_cycles, verify, as_json, scale) -> None:
     """Generate fixed-point C for a trained tree and measure its footprint with the cross compilers.
 
-    Exits 3, and writes an off-board runner configuration instead, when the tree does not fit the RAM budget.
+    Exits 3, and writes an off-board runner configuration instead, when the tree does not fit the RAM budget;
+    exits 1 when --verify finds the C differing from the Python reference.
     """
-    from hevo.codegen.emit import NameError_, c_name, generate
-    from hevo.codegen.fixed import QuantisationError, quantise
-    from hevo.codegen.footprint import measure
-    from hevo.codegen.harness import HarnessError
-    from hevo.codegen.inputs import ir_inverse
-    from hevo.pipeline import Resolver, robot_ir_table
+    from hevo.export import Differs, export_tree
 
-    if target != "epuck":
-        _fail(f"--target {target}: expected epuck")
-    if robot not in RAM_BUDGET:
-        _fail(f"--robot {robot}: expected one of {', '.join(RAM_BUDGET)}")
-    budget = ram_budget if ram_budget is not None else RAM_BUDGET[robot]
-    if budget < 1:
-        _fail("--ram-budget must be a positive number of bytes")
-    if verify is not None and not 1 <= verify <= 1_000_000:
-        _fail(f"--verify {verify}: expected a number of control cycles from 1 to 1000000")
+    def say(msg: str) -> None:
+        console.print(msg, highlight=False)
+
     try:
-        over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
-        tree = load_scaled_tree(tree_file, results, **over)
-        res = Resolver(tree)
-        not_done = [f"{s.name} ({s.state})" for s in (res.status(n) for n in tree.order()) if s.state != "done"]
-        if not_done:
-            raise ConfigError(
-                f"{tree_file}: cannot export before every node is trained: {', '.join(not_done)}; run hevo evolve"
-            )
-        jbot = {spec.ctrnn.jbot_compat for spec in tree.nodes.values() if hasattr(spec, "ctrnn")}
-        if len(jbot) > 1:
-            raise ConfigError(f"{tree_file}: nodes disagree on ctrnn.jbot_compat; the generated C has one setting")
-        prog = res.program()
-        _robot_can_feed(prog, tree_file)
-        fp = quantise(prog)
-        out_dir = Path(out) if out else Path("export") / tree.name
-        prefix = f"hevo_{c_name(tree.name)}".lower()
-        jbot_c = next(iter(jbot), True)
-        ir = ir_inverse(robot_ir_table(tree))
-        paths = generate(fp, tree.name, out_dir, jbot=jbot_c, source=str(tree_file), ir=ir)
-        report = measure(fp, out_dir, prefix, robot, budget, cycles=not no_cycles)
-    except (ConfigError, QuantisationError, NameError_, HarnessError) as exc:
+        done = export_tree(tree_file, scale, target=target, robot=robot, out=out, ram_budget=ram_budget,
+                           cycles=not no_cycles, steps=verify, say=say)  # fmt: skip
+    except ConfigError as exc:
         _fail(str(exc))
-    data = {"tree": tree.name, "target": target, "files": [p.name for p in paths], **report.to_json()}
-    if verify and report.fits:  # a tree that does not fit runs off board: nothing on board to verify
-        from hevo.codegen.harness import worst_output_error
-
-        root = tree.nodes[tree.root]
-        task = root.make_task() if hasattr(root, "make_task") else None
-        data["verified"] = _verify(fp, prog, task, out_dir, prefix, verify, jbot_c, ir)
-        data["fixed_vs_float"] = worst_output_error(res.program(), fp, min(verify, 2000))
-        e = data["fixed_vs_float"]
-        console.print(f"fixed vs float over {e['steps']} cycles: the same primitive active in "
-                      f"{100 * e['same_primitive']:.1f} % of them, wheel-command error there at most "
-                      f"{e['worst_same_primitive']:.4f} (median {e['median']:.5f}); where an arbitrator's choice "
-                      f"differs (a near tie rounded the other way) they differ by up to {e['worst']:.4f}")  # fmt: skip
-    atomic_write_text(out_dir / "footprint.json", dumps(data, indent=1) + "\n")
-    if not report.fits:
-        offboard = {
-            "tree": str(Path(tree_file).resolve()), "results": str(tree.results_dir.resolve()),
-            "overrides": {k: v for k, v in over.items() if v is not None}, "robot": robot,
-            "protocol": "epuck1-binary" if robot == "epuck1" else "epuck2", "why": report.over,
-        }  # fmt: skip
-        atomic_write_text(out_dir / "offboard.json", dumps(offboard, indent=1) + "\n")
+    except Differs as exc:
+        console.print(f"[bold red]error:[/] {escape(str(exc))}", highlight=False, soft_wrap=True)
+        sys.exit(ExitCode.DIFFERS)
+    report = done.report
     if as_json:
-        click.echo(json.dumps(data))
+        click.echo(json.dumps(done.footprint))
     else:
-        table = Table(title=f"{tree.name} on the {robot}: {out_dir}")
+        table = Table(title=f"{done.tree.name} on the {robot}: {done.out_dir}")
         for col in ("node", "flash (B)", "RAM (B)"):
             table.add_column(col)
         for n in report.nodes:
@@ -412,11 +331,11 @@ def export(
             else (f"; {report.cycles_per_step} cycles per step on the AVR, {report.step_ms_on_epuck1} ms at 14.7 MIPS")
         )
         click.echo(f"RAM {report.ram_bytes} B (data {report.data_bytes}, bss {report.bss_bytes}, stack "
-                   f"{report.stack_bytes}) of {budget}; flash {report.flash_bytes} B{cyc}")  # fmt: skip
-    if not report.fits:
-        console.print(f"[bold red]does not fit:[/] {escape('; '.join(report.over))}; wrote {out_dir / 'offboard.json'} "
+                   f"{report.stack_bytes}) of {report.ram_budget}; flash {report.flash_bytes} B{cyc}")  # fmt: skip
+    if done.offboard is not None:
+        console.print(f"[bold red]does not fit:[/] {escape('; '.join(report.over))}; wrote {done.offboard} "
                       f"for the off-board runner (hevo offboard)")  # fmt: skip
-        sys.exit(EXIT_DOES_NOT_FIT)
+        sys.exit(ExitCode.DOES_NOT_FIT)
 
 
 @main.command("virtual-epuck")
@@ -480,7 +399,9 @@ def transfer_check_cmd(tree_file, samples, as_json, results) -> None:
     if samples < 1:
         _fail("--samples must be at least 1")
     try:
-        tree = load_scaled_tree(tree_file, results)
+        from hevo.pipeline import Scale
+
+        tree = Scale(results).tree(tree_file)
         spec = tree.nodes[tree.root]
         if not hasattr(spec, "task"):
             raise ConfigError(f"{tree_file}: the root {tree.root!r} has no task to post-evaluate")
@@ -525,8 +446,9 @@ def calibrate(port, protocol, sensors, robot_id, out_file, seconds, rate) -> Non
             raise ValueError
     except ValueError:
         _fail(f"--sensors {sensors}: expected IR numbers 0-7, comma separated")
-    if seconds <= 0 or rate <= 0:
-        _fail("--seconds and --rate must be positive")
+    for opt, v, most in (("--seconds", seconds, 3600.0), ("--rate", rate, 1000.0)):
+        if not (math.isfinite(v) and 0 < v <= most):
+            _fail(f"{opt} {v}: expected a positive number up to {most:g}")
 
     def confirm(d: float) -> None:
         click.prompt(f"obstacle at {d:g} cm in front of IR {sensors}; Enter when ready", default="",
@@ -545,13 +467,7 @@ def calibrate(port, protocol, sensors, robot_id, out_file, seconds, rate) -> Non
     console.print(f"wrote {out_file}: evolve with it by `sensors: {{ir_table: {out_file}}}` (docs/sensor-tables.md)")
 
 
-EXIT_LINK_LOST = 4
 MAX_DURATION_S = 7 * 24 * 3600
-
-
-def _jbot_compat(tree) -> bool:
-    """Whether the tree's CTRNNs were evolved with JBotEvolver's output accumulator (docs/controller.md)."""
-    return all(getattr(spec, "ctrnn", None) is None or spec.ctrnn.jbot_compat for spec in tree.nodes.values())
 
 
 def _offboard_config(path: str) -> dict:
@@ -577,17 +493,17 @@ def _offboard_config(path: str) -> dict:
 @click.option("--until-outcome", "until", type=click.Path(dir_okay=False),
               help="end when this file appears: the virtual e-puck's --outcome, written at episode end")  # fmt: skip
 @scale_options
-def offboard(
-    tree_file, port, protocol, duration, period, log_file, near_key, baud, until, results, runs, generations,
-    population, samples, seed,
-) -> None:  # fmt: skip
+def offboard(tree_file, port, protocol, duration, period, log_file, near_key, baud, until, scale) -> None:
     """Drive an e-puck over its serial link with a trained tree, off board.
 
     The motors stop on every exit: the end of --duration, an error, a lost link, Ctrl-C, SIGTERM or SIGHUP.
     Exit status 0 for a clean run, 4 when the link failed (even if it came back), 128 + N when signal N
     stopped it.
     """
-    from hevo.pipeline import Resolver, robot_ir_table
+    from dataclasses import replace
+
+    from hevo.export import robot_can_feed
+    from hevo.pipeline import Resolver, robot_ir_table, robot_jbot_compat
     from hevo.robot.offboard import LinkLost, NearKey, Stopped, outcome_file, run
     from hevo.robot.protocol import PROTOCOLS, Link, ProtocolError
 
@@ -598,19 +514,18 @@ def offboard(
     if baud < 1:
         _fail(f"--baud {baud}: expected a positive baud rate")
     try:
-        original = tree_file
-        if tree_file.endswith(".json"):
+        if tree_file.endswith(".json"):  # what hevo export wrote: the tree, its results and overrides
             cfg = _offboard_config(tree_file)
             protocol = protocol or cfg.get("protocol")
             tree_file = cfg["tree"]
-            results = results or cfg.get("results")
-        over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
-        if tree_file != original and isinstance(cfg.get("overrides"), dict):  # the overrides export was given
-            over = {k: over[k] if over[k] is not None else cfg["overrides"].get(k) for k in over}
-        tree = load_scaled_tree(tree_file, results, **over)
+            given = cfg.get("overrides") if isinstance(cfg.get("overrides"), dict) else {}
+            kept = {k: v for k, v in given.items() if k in scale.__dataclass_fields__ and getattr(scale, k) is None}
+            scale = replace(scale, results=scale.results or cfg.get("results"), **kept)
+        tree = scale.tree(tree_file)
         prog = Resolver(tree).program()
-        _robot_can_feed(prog, tree_file)
+        robot_can_feed(prog, tree_file)
         table = robot_ir_table(tree)
+        jbot = robot_jbot_compat(tree)
     except ConfigError as exc:
         _fail(str(exc))
     protocol = protocol or "epuck1-binary"
@@ -622,16 +537,16 @@ def offboard(
 
     try:
         summary = run(prog, connect, duration_s=duration, period_s=period, log=Path(log_file) if log_file else None,
-                      near=NearKey() if near_key else (lambda: False), jbot_compat=_jbot_compat(tree),
+                      near=NearKey() if near_key else (lambda: False), jbot_compat=jbot,
                       ended=outcome_file(Path(until)) if until else (lambda: None), ir_table=table)  # fmt: skip
     except (ProtocolError, OSError) as exc:
         _fail(str(exc))
     except LinkLost as exc:
         console.print(f"[bold red]error:[/] {escape(str(exc))}; motors stopped where the link allowed")
-        sys.exit(EXIT_LINK_LOST)
+        sys.exit(ExitCode.LINK_LOST)
     except Stopped as exc:
         console.print(f"{exc}: motors stopped")
-        sys.exit(128 + exc.signum)
+        sys.exit(ExitCode.signalled(exc.signum))
     end = f"; the episode ended: {summary.ended}" if summary.ended else ""
     console.print(
         f"{summary.cycles} cycles, {summary.overruns} overruns, {summary.reconnects} reconnects, p99 period jitter "
@@ -640,7 +555,7 @@ def offboard(
     if summary.reconnects:
         console.print(f"[bold red]error:[/] the link failed and was reopened {summary.reconnects} times: the robot "
                       "stood still meanwhile, so this was not a clean run")  # fmt: skip
-        sys.exit(EXIT_LINK_LOST)
+        sys.exit(ExitCode.LINK_LOST)
 
 
 @main.command()
@@ -651,7 +566,7 @@ def offboard(
 @click.option("--sample", type=int, default=0, help="which sample of that configuration")
 @click.option("--out", default="episode.html", type=click.Path(dir_okay=False), help="the page to write")
 @scale_options
-def watch(tree_file, node, task, config, sample, out, results, runs, generations, population, samples, seed) -> None:
+def watch(tree_file, node, task, config, sample, out, scale) -> None:
     """One episode of a trained tree as a self-contained HTML page: the arena, the robot and its path, its IR
     sensors, which primitive is active at each step; play, pause, scrub (docs/watch.md)."""
     import numpy as np
@@ -663,9 +578,8 @@ def watch(tree_file, node, task, config, sample, out, results, runs, generations
     from hevo.tasks import TASKS
     from hevo.watch import episode, write_page
 
-    over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
     try:
-        tree = load_scaled_tree(tree_file, results, **over)
+        tree = scale.tree(tree_file)
         name = node or tree.root
         spec = tree.nodes.get(name)
         if not isinstance(spec, NodeConfig):
@@ -699,16 +613,18 @@ def watch(tree_file, node, task, config, sample, out, results, runs, generations
 def _run_dir_curves(d: Path) -> tuple[str, dict, list[float]]:
     """A node's run directory: its name, the best fitness per generation of every run, the runs' solve rates."""
     from hevo.evolve import load_run
+    from hevo.posteval import load_node_dir
 
-    try:
-        cfg = json.loads((d / "node.json").read_text())["config"]
-    except (OSError, ValueError, KeyError, TypeError):
-        raise ConfigError(f"{d}: not a node's run directory (no readable node.json; hevo evolve writes one)") from None
-    runs = [s for s in (load_run(d, r) for r in range(int(cfg["evolution"]["runs"]))) if s is not None]
+    node = load_node_dir(d)
+    runs = [s for s in (load_run(d, r) for r in range(node.evolution.runs)) if s is not None]
     rates = []
     if (d / "posteval.json").exists():
-        rates = [float(x["solve_rate"]) for x in json.loads((d / "posteval.json").read_text())["runs"]]
-    return cfg["name"], {"best": [list(s.history["best"]) for s in runs if len(s.history["best"])]}, rates
+        try:
+            rates = [float(x["solve_rate"]) for x in json.loads((d / "posteval.json").read_bytes())["runs"]]
+        except (OSError, ValueError, KeyError, TypeError):
+            raise ConfigError(f"{d / 'posteval.json'}: not a post-evaluation hevo wrote; remove it and run hevo "
+                              f"posteval {d}") from None  # fmt: skip
+    return node.name, {"best": [list(s.history["best"]) for s in runs if len(s.history["best"])]}, rates
 
 
 @main.command("plot")
@@ -716,7 +632,7 @@ def _run_dir_curves(d: Path) -> tuple[str, dict, list[float]]:
 @click.option("--out", default="fitness.png", type=click.Path(dir_okay=False),
               help="the fitness trajectories; the post-evaluation spread goes beside it (-spread.png)")  # fmt: skip
 @scale_options
-def plot_cmd(target, out, results, runs, generations, population, samples, seed) -> None:
+def plot_cmd(target, out, scale) -> None:
     """Fitness trajectories (best of each run per generation, their mean) and the post-evaluation spread of
     your own runs: every evolved node of a tree, or one node's run directory (hevo evolve NODE --out DIR)."""
     try:
@@ -735,8 +651,7 @@ def plot_cmd(target, out, results, runs, generations, population, samples, seed)
             name, c, rates = _run_dir_curves(Path(target))
             curves[name], spread[name] = c, rates
         else:
-            over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
-            tree = load_scaled_tree(target, results, **over)
+            tree = scale.tree(target)
             res = Resolver(tree)
             for name in tree.order():
                 if not isinstance(tree.nodes[name], NodeConfig) or res.key(name) is None:
@@ -785,12 +700,12 @@ def replay(log_file, tree_file, plot_file, html_file, as_json) -> None:
         summary = summarise(rows)
         result = {"log": log_file, "summary": asdict(summary)}
         if tree_file:
-            from hevo.pipeline import Resolver
+            from hevo.pipeline import Resolver, robot_jbot_compat
             from hevo.tree import load_tree
 
             tree = load_tree(tree_file)
             prog = Resolver(tree).program()
-            result["replay"] = asdict(replay(prog, rows, _jbot_compat(tree)))
+            result["replay"] = asdict(replay(prog, rows, robot_jbot_compat(tree)))
         if plot_file:
             plot(rows, Path(plot_file), title=f"{log_file}: {summary.cycles} cycles")
         if html_file:
@@ -825,22 +740,21 @@ def replay(log_file, tree_file, plot_file, html_file, as_json) -> None:
                 f"{m['logged']['speeds']}, replayed {escape(m['replayed']['active'])} {m['replayed']['speeds']}",
                 soft_wrap=True,
             )
-            sys.exit(1)
+            sys.exit(ExitCode.DIFFERS)
 
 
 @main.command()
 @click.argument("tree_file", metavar="TREE.yaml", type=click.Path(dir_okay=False))
 @click.option("--json", "as_json", is_flag=True, help="print the status as one JSON object")
 @scale_options
-def status(tree_file, as_json, results, runs, generations, population, samples, seed) -> None:
+def status(tree_file, as_json, scale) -> None:
     """Show each node of a tree: done / running / stale / missing, and its best solve rate."""
     from dataclasses import asdict
 
     from hevo.pipeline import Resolver
 
-    over = dict(runs=runs, generations=generations, population=population, samples=samples, seed=seed)
     try:
-        tree = load_scaled_tree(tree_file, results, **over)
+        tree = scale.tree(tree_file)
         res = Resolver(tree)
         rows = [res.status(n) for n in tree.order()]
     except ConfigError as exc:

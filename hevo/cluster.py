@@ -20,7 +20,6 @@ this machine (the cores shared among them); `tcp://HOST:PORT` = an existing dask
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import uuid
 from collections.abc import Callable
@@ -29,8 +28,8 @@ from pathlib import Path
 from typing import Any
 
 from hevo.config import ConfigError, NodeConfig, read_yaml
-from hevo.pipeline import Resolver, plan, prepare_node, select_node, with_overrides
-from hevo.tree import PreprogrammedConfig, ReferenceConfig, Tree, load_tree
+from hevo.pipeline import Resolver, Scale, plan, prepare_node, select_node
+from hevo.tree import PreprogrammedConfig, ReferenceConfig, Tree
 
 
 @dataclass(frozen=True)
@@ -43,12 +42,7 @@ class TreeRef:
     work: str | None = None
 
     def load(self) -> Tree:
-        tree = with_overrides(load_tree(self.path), **dict(self.overrides))
-        if self.results:
-            tree = dataclasses.replace(tree, results_dir=Path(self.results))
-        if self.work:
-            tree = dataclasses.replace(tree, work_dir=Path(self.work))
-        return tree
+        return Scale(self.results, **dict(self.overrides)).tree(self.path, self.work)
 
 
 def _threads(n: int | None) -> None:

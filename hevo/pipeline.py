@@ -15,7 +15,7 @@ import hashlib
 import json
 import shutil
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +35,7 @@ from hevo.files import atomic_write, dumps, pid_alive
 from hevo.posteval import posteval_subject
 from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
 from hevo.sim.tables import IRTable, default_ir_table
-from hevo.tree import PreprogrammedConfig, ReferenceConfig, Tree
+from hevo.tree import PreprogrammedConfig, ReferenceConfig, Tree, load_tree
 
 DONE, RUNNING, STALE, MISSING = "done", "running", "stale", "missing"
 
@@ -248,6 +248,48 @@ def robot_ir_table(tree: Tree) -> IRTable:
             if isinstance(spec, NodeConfig):
                 return spec.ir_table()
     return default_ir_table()
+
+
+def robot_jbot_compat(tree: Tree) -> bool:
+    """Whether the tree's CTRNNs accumulate their outputs as JBotEvolver does (docs/controller.md): one setting
+    for the whole tree, referenced trees included, since the robot's controller (C or off board) has one."""
+    used = {
+        spec.ctrnn.jbot_compat
+        for t in (tree, *(other for other, _ in tree.references.values()))
+        for spec in t.nodes.values()
+        if isinstance(spec, NodeConfig)
+    }
+    if len(used) > 1:
+        raise ConfigError(f"{tree.path}: nodes disagree on ctrnn.jbot_compat; the robot's controller has one setting")
+    return next(iter(used), True)
+
+
+@dataclass(frozen=True)
+class Scale:
+    """Which results of a tree a command means: `--results`, and the evolution overrides a reduced run was
+    evolved with (a tree evolved with overrides is found again by the same overrides)."""
+
+    results: str | None = None
+    runs: int | None = None
+    generations: int | None = None
+    population: int | None = None
+    samples: int | None = None
+    seed: int | None = None
+
+    def overrides(self) -> dict[str, int]:
+        return {f.name: v for f in fields(self) if f.name != "results" and (v := getattr(self, f.name)) is not None}
+
+    def tree(self, tree_file: str | Path, work: str | Path | None = None) -> Tree:
+        """The tree with the overrides applied and its results directory: --results, else the overrides' own
+        (overridden_results), else the tree's."""
+        over = self.overrides()
+        tree = with_overrides(load_tree(tree_file), **over)
+        where = Path(self.results) if self.results else overridden_results(tree, **over)
+        if where is not None:
+            tree = replace(tree, results_dir=where)
+        if work:
+            tree = replace(tree, work_dir=Path(work))
+        return tree
 
 
 def with_overrides(tree: Tree, **over: int | None) -> Tree:

@@ -10,7 +10,8 @@ from click.testing import CliRunner
 from conftest import require
 from test_tree import TREE, write
 
-from hevo.cli import EXIT_DOES_NOT_FIT, main
+from hevo.cli import main
+from hevo.exits import ExitCode
 from hevo.pipeline import evolve_tree
 from hevo.tree import load_tree
 
@@ -57,7 +58,7 @@ def test_export_for_the_epuck2(trained, tmp_path):
 def test_a_tree_over_the_budget_falls_back_to_off_board(trained, tmp_path):
     require("avr")
     r = run("export", trained, "--out", tmp_path, "--ram-budget", 64, "--no-cycles")
-    assert r.exit_code == EXIT_DOES_NOT_FIT, r.output
+    assert r.exit_code == ExitCode.DOES_NOT_FIT, r.output
     assert "does not fit" in r.output and "RAM" in r.output and "budget 64 B" in r.output
     off = json.loads((tmp_path / "offboard.json").read_text())
     assert off["protocol"] == "epuck1-binary" and off["tree"].endswith("tree.yaml")

@@ -14,7 +14,8 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
-from hevo.cli import EXIT_LINK_LOST, main
+from hevo.cli import main
+from hevo.exits import ExitCode
 from hevo.robot.protocol import neg
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -82,7 +83,7 @@ def test_a_dropped_link_is_retried_then_ends_cleanly(tmp_path, monkeypatch):
     robot = FakeRobot(drop_after=5)
     r = CliRunner().invoke(main, ["offboard", str(HYBRID), "--port", robot.path, "--duration", "30", "--period",
                                   "0.02"])  # fmt: skip
-    assert r.exit_code == EXIT_LINK_LOST, r.output
+    assert r.exit_code == ExitCode.LINK_LOST, r.output
     assert "link lost" in r.output and "reconnections did not bring it back" in r.output
     assert "Traceback" not in r.output
     assert (0, 0) in robot.speeds[5:], "a stop was sent when the link failed"
@@ -169,7 +170,7 @@ def test_a_link_still_down_when_the_run_ends_is_not_a_clean_exit():
     robot = FakeRobot(drop_after=3)
     proc = _spawn(robot, "--duration", "1.5")
     out, _ = proc.communicate(timeout=60)
-    assert proc.returncode == EXIT_LINK_LOST, out
+    assert proc.returncode == ExitCode.LINK_LOST, out
     assert "link lost" in out and "not back when the run ended" in out and "Traceback" not in out
     assert robot.speeds[-1] == (0, 0)
 

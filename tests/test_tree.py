@@ -369,3 +369,27 @@ def test_a_tampered_result_is_refused_not_trusted(tmp_path, tamper, pattern):
     res = CliRunner().invoke(main, ["status", str(tmp_path / "t" / "tree.yaml")])
     assert res.exit_code == 2 and "Traceback" not in res.output
     assert re.search(pattern, " ".join(res.output.split())), res.output
+
+
+def test_one_jbot_compat_policy_for_the_robot(tmp_path):
+    """Export, offboard and replay ask the same question: one accumulator setting for the whole tree."""
+    from hevo.config import ConfigError
+    from hevo.pipeline import robot_jbot_compat
+
+    assert robot_jbot_compat(load_tree(write(tmp_path))) is True
+    off = TREE.replace("    task: turn-left\n", "    task: turn-left\n    ctrnn: {jbot_compat: false}\n")
+    with pytest.raises(ConfigError, match="disagree on ctrnn.jbot_compat"):
+        robot_jbot_compat(load_tree(write(tmp_path, off)))
+    every = DEFAULTS + "  ctrnn: {jbot_compat: false}\n"
+    assert robot_jbot_compat(load_tree(write(tmp_path, TREE.replace(DEFAULTS, every)))) is False
+
+
+def test_scale_finds_the_results_of_overridden_runs_beside_the_tree(tmp_path):
+    from hevo.pipeline import Scale
+
+    p = write(tmp_path)
+    assert Scale().tree(p).results_dir == tmp_path / "trained"
+    assert Scale(runs=2, seed=3).tree(p).results_dir == tmp_path / "trained-runs2-seed3"
+    assert Scale(str(tmp_path / "mine"), runs=2).tree(p).results_dir == tmp_path / "mine"
+    assert Scale(runs=2).tree(p).nodes["left"].evolution.runs == 2
+    assert Scale(runs=2).overrides() == {"runs": 2}

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from hevo.cli import EXIT_LINK_LOST
+from hevo.exits import ExitCode
 
 ROOT = Path(__file__).resolve().parents[1]
 HYBRID = ROOT / "examples" / "tmaze-hybrid" / "tree.yaml"
@@ -52,21 +52,21 @@ def test_a_dropped_link_leaves_the_motors_stopped_and_the_runner_exits_cleanly()
     r = offboard(path, duration=20)
     o = outcome(p)
     assert o["speeds"] == [0, 0] and "link dropped after 20 cycles; motors stopped" in o["events"]
-    assert r.returncode == EXIT_LINK_LOST and "link lost" in r.stderr + r.stdout and "Traceback" not in r.stderr
+    assert r.returncode == ExitCode.LINK_LOST and "link lost" in r.stderr + r.stdout and "Traceback" not in r.stderr
 
 
 def test_delayed_and_corrupted_replies_end_cleanly_with_the_motors_stopped():
     p, path = virtual("--env", "solve-maze", "--delay-ms", "700")  # later than the runner's 0.5 s timeout
     r = offboard(path, duration=3)
     o = outcome(p)
-    assert r.returncode in (0, EXIT_LINK_LOST) and "Traceback" not in r.stderr
-    assert r.returncode == EXIT_LINK_LOST or " 0 reconnects" not in r.stderr, r.stderr
+    assert r.returncode in (0, ExitCode.LINK_LOST) and "Traceback" not in r.stderr
+    assert r.returncode == ExitCode.LINK_LOST or " 0 reconnects" not in r.stderr, r.stderr
     assert o["speeds"] == [0, 0]
     p, path = virtual("--env", "solve-maze", "--corrupt-every", "7")
     r = offboard(path, "--protocol", "epuck1-ascii", duration=2)
     o = outcome(p)
-    assert r.returncode in (0, EXIT_LINK_LOST) and "Traceback" not in r.stderr, r.stderr
-    assert "reconnects" in r.stdout + r.stderr or r.returncode == EXIT_LINK_LOST
+    assert r.returncode in (0, ExitCode.LINK_LOST) and "Traceback" not in r.stderr, r.stderr
+    assert "reconnects" in r.stdout + r.stderr or r.returncode == ExitCode.LINK_LOST
     assert o["speeds"] == [0, 0]
 
 
