@@ -358,7 +358,12 @@ def with_evolution(node: NodeConfig, where: str, **over: int | None) -> NodeConf
         why = []
         for err in exc.errors():
             loc = err["loc"]
-            opt = f"--{loc[1]}" if len(loc) > 1 and loc[0] == "evolution" and loc[1] in ev else ".".join(map(str, loc))
+            if len(loc) > 1 and loc[0] == "evolution" and loc[1] in ev:
+                opt = f"--{loc[1]}"
+            elif tuple(loc) == ("evolution",):  # a rule across settings: the overrides that broke it
+                opt = ", ".join(f"--{k} {v}" for k, v in ev.items())
+            else:
+                opt = ".".join(map(str, loc))
             why.append(f"{opt}: {_explain(err)}")
         raise ConfigError(f"{where}: command-line override rejected: {'; '.join(why)}") from None
 

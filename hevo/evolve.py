@@ -13,13 +13,16 @@ checkpoint of generation g gives exactly the result of an uninterrupted run.
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import os
 import shutil
+import struct
 import sys
 import time
 import zipfile
+import zlib
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -34,6 +37,10 @@ from hevo.files import atomic_write, pid_alive
 from hevo.ga import initial_population, next_generation, seeded_population
 
 HISTORY_FIELDS = ("best", "mean", "worst", "steps", "seconds")
+# what np.load raises on damaged bytes (a flipped zip header asks for an unknown zip version or an encryption
+# password: NotImplementedError and RuntimeError), beside CheckpointError's own checks
+UNREADABLE = (OSError, ValueError, TypeError, OverflowError, EOFError, KeyError, IndexError, RuntimeError,
+              zipfile.BadZipFile, zlib.error, struct.error)  # fmt: skip
 CHECKPOINT_KEYS = ("generation", "population", "best_genome", "best_fitness", *(f"history_{k}" for k in HISTORY_FIELDS))
 
 
@@ -96,6 +103,15 @@ def run_lock(out: Path) -> Iterator[None]:
         lock.unlink(missing_ok=True)
 
 
+def _digest(arrays: dict[str, np.ndarray]) -> str:
+    h = hashlib.sha256()
+    for k in sorted(arrays):
+        a = np.ascontiguousarray(arrays[k])
+        h.update(f"{k}:{a.dtype.str}:{a.shape}".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
 @dataclass
 class RunState:
     """Everything a run needs to continue: the population of the next generation and the history so far."""
@@ -106,18 +122,21 @@ class RunState:
     best_fitness: float
     history: dict[str, np.ndarray]
 
-    def save(self, path: Path) -> None:
-        buf = io.BytesIO()
-        np.savez(
-            buf,
+    def arrays(self) -> dict[str, np.ndarray]:
+        return dict(
             generation=np.int64(self.generation),
-            population=self.population,
-            best_genome=self.best_genome,
+            population=np.asarray(self.population, dtype=np.float64),
+            best_genome=np.asarray(self.best_genome, dtype=np.float64),
             best_fitness=np.float64(self.best_fitness),
-            **{f"history_{k}": v for k, v in self.history.items()},
+            **{f"history_{k}": np.asarray(self.history[k], dtype=np.float64) for k in HISTORY_FIELDS},
         )
-        if path.is_file():  # the previous checkpoint stays beside it: load_run falls back on it
-            os.replace(path, previous(path))
+
+    def save(self, path: Path) -> None:
+        arrays = self.arrays()
+        buf = io.BytesIO()
+        np.savez(buf, digest=np.array(_digest(arrays)), **arrays)
+        if path.is_file():  # the previous checkpoint stays beside it (load_run falls back on it), copied so that
+            atomic_write(previous(path), path.read_bytes())  # a checkpoint is in place at every instant
         atomic_write(path, buf.getvalue())
 
     @classmethod
@@ -136,9 +155,13 @@ class RunState:
                     best_fitness=float(z["best_fitness"]),
                     history={k: np.asarray(z[f"history_{k}"], dtype=np.float64) for k in HISTORY_FIELDS},
                 )
+                # hevo 0.2 on: a digest of the content, so an edited value is not trusted (zip's CRC catches
+                # damaged bytes, not a rewritten file); older checkpoints have none and are checked as before
+                if "digest" in z.files and str(z["digest"]) != _digest({k: z[k] for k in CHECKPOINT_KEYS}):
+                    raise CheckpointError(f"{path}: its content does not match its digest (edited or rewritten)")
         except CheckpointError:
             raise
-        except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile) as exc:
+        except UNREADABLE as exc:
             raise CheckpointError(f"{path}: unreadable checkpoint ({type(exc).__name__}: {exc})") from None
         if problem := state.problem(population, genes):
             raise CheckpointError(f"{path}: {problem}")
@@ -180,6 +203,21 @@ def previous(ckpt: Path) -> Path:
     return ckpt.with_name("checkpoint.prev.npz")
 
 
+def read_node_json(out: Path) -> dict:
+    """OUT/node.json as prepare_output wrote it: a JSON object with the digest and the resolved config."""
+    meta = out / "node.json"
+    if not meta.is_file():
+        raise ConfigError(f"{out}: no node.json here; expected a run directory of `hevo evolve`")
+    try:
+        record = json.loads(meta.read_bytes())
+    except (OSError, ValueError) as exc:
+        raise ConfigError(f"{meta}: not a hevo node.json ({type(exc).__name__}); use another directory") from None
+    if not (isinstance(record, dict) and isinstance(record.get("digest"), str) and isinstance(record.get("config"),
+            dict)):  # fmt: skip
+        raise ConfigError(f"{meta}: not a hevo node.json (expected an object with digest and config)")
+    return record
+
+
 def prepare_output(node: NodeConfig, out: Path, digest: str | None = None, extra: dict | None = None) -> None:
     """Create OUT/node.json, or check that an existing OUT holds results of this same configuration.
 
@@ -190,10 +228,7 @@ def prepare_output(node: NodeConfig, out: Path, digest: str | None = None, extra
     remove_orphans(out)
     meta = out / "node.json"
     if meta.exists():
-        try:
-            old = json.loads(meta.read_text())["digest"]
-        except (ValueError, KeyError):
-            raise ConfigError(f"{meta}: not a hevo node.json; use another --out") from None
+        old = read_node_json(out)["digest"]
         if old != digest:
             raise ConfigError(
                 f"{out} holds results of a different configuration of {node.name!r} (digest {old}, this one "

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -10,7 +9,7 @@ import numpy as np
 
 from hevo.config import ConfigError, NodeConfig
 from hevo.evaluate import Subject, evaluate, posteval_samples
-from hevo.evolve import load_run
+from hevo.evolve import load_run, read_node_json
 from hevo.files import atomic_write, dumps
 
 
@@ -29,19 +28,17 @@ class RunScore:
 
 
 def load_node_dir(out: Path) -> NodeConfig:
-    meta = out / "node.json"
-    if not meta.exists():
-        raise ConfigError(f"{out}: no node.json here; expected the --out directory of `hevo evolve`")
     try:
-        return NodeConfig.model_validate(json.loads(meta.read_text())["config"])
-    except (ValueError, KeyError) as exc:
-        raise ConfigError(f"{meta}: unreadable ({exc})") from None
+        node = NodeConfig.model_validate(read_node_json(out)["config"])
+        node.make_task()  # its task options, mazes and sensor table too
+    except ValueError as exc:  # pydantic's ValidationError, MazeFileError, TableError
+        raise ConfigError(f"{out / 'node.json'}: its config is not a valid node ({exc})") from None
+    return node
 
 
 def posteval(out: Path, samples: int | None = None) -> dict:
     """Post-evaluate the runs of a stand-alone node's result directory (the --out of `hevo evolve NODE.yaml`)."""
-    meta = out / "node.json"
-    if meta.exists() and "tree" in json.loads(meta.read_text()):
+    if "tree" in read_node_json(out):
         raise ConfigError(f"{out} belongs to a tree; `hevo evolve TREE.yaml` post-evaluates its nodes")
     return posteval_subject(Subject.primitive(load_node_dir(out)), out, samples)
 

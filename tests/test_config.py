@@ -92,8 +92,10 @@ def test_bad_override_and_threads(tmp_path):
     res = run_cli("evolve", str(p), "--population", "0")
     assert res.exit_code == 2 and "override rejected: --population: Input should be greater than" in res.output
     res = run_cli("evolve", str(p), "--population", "4", "--generations", "1")  # 5 elites by default
-    assert res.exit_code == 2 and "override rejected: evolution: elites (5) must be fewer than population (4)" in (
-        " ".join(res.output.split())
+    assert (
+        res.exit_code == 2
+        and "rejected: --generations 1, --population 4: elites (5) must be fewer than population (4)"
+        in (" ".join(res.output.split()))
     )
     res = run_cli("evolve", str(p), "--threads", "99")
     assert res.exit_code == 2 and "--threads" in res.output

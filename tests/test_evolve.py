@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -16,6 +17,7 @@ from hevo.config import load_node
 from hevo.ctrnn import Layout
 from hevo.evaluate import Subject, evaluate, generation_samples
 from hevo.evolve import RunState, evolve_run, prepare_output
+from hevo.exits import ExitCode
 from hevo.posteval import posteval
 
 SMALL = """\
@@ -233,3 +235,30 @@ def test_result_json_never_holds_nan_tokens():
     text = dumps({"fitness_sd": float("nan"), "runs": [1.5, float("inf"), {"best": float("-inf")}]})
     assert json.loads(text) == {"fitness_sd": None, "runs": [1.5, None, {"best": None}]}
     assert "NaN" not in text and "Infinity" not in text
+
+
+def test_ctrl_c_ends_an_evolution_with_130_and_it_resumes(tmp_path):
+    """SIGINT to a real `hevo evolve`: status 130 (not click's 1, which means DIFFERS), the lock released, and the
+    next run finishes from the checkpoint."""
+    _, cfg = small_node(tmp_path, gens=40)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "hevo.cli", "evolve", str(cfg), "--generations", "40", "--out", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    ckpt = out / "run-00" / "checkpoint.npz"
+    deadline = time.time() + 120
+    while time.time() < deadline and not (ckpt.exists() and RunState.load(ckpt).generation >= 2):
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGINT)
+    text, _ = proc.communicate(timeout=60)
+    assert proc.returncode == ExitCode.signalled(signal.SIGINT), text
+    assert "interrupted" in text and "Traceback" not in text and "Aborted" not in text
+    assert not (out / ".lock").exists()
+    assert RunState.load(ckpt).generation < 40, "the signal must land mid-run"
+    subprocess.run(cmd, check=True, capture_output=True)
+    assert RunState.load(ckpt).generation == 40
+
+
+def test_the_exit_status_page_lists_every_exit_code():
+    text = (Path(__file__).resolve().parents[1] / "docs" / "exit-status.md").read_text()
+    rows = dict(re.findall(r"^\| (\d+) \| (\w+) \|", text, re.M))
+    assert rows == {str(int(c)): c.name for c in ExitCode}

@@ -144,6 +144,8 @@ def load_maze(name: str) -> Maze:
             elif kind == "S":
                 paths.append(tuple(int(v) for v in f))
             elif kind == "L":
+                if len(f) < 2:
+                    raise ValueError("expected L;x;y and the configurations the light is on in")
                 lights.append((_coord(f[0]), _coord(f[1]), frozenset(int(v) for v in f[2:])))
             elif kind == "B":
                 if len(f) != 6:
