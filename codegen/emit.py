@@ -1,4 +1,5 @@
-"""C emission: the quantised tree rendered through the jinja2 templates in templates/."""
+"""C emission: the quantised tree's data (tables, sizes, formats) rendered through the jinja2 templates in
+templates/, beside the hand-written runtime that walks it (firmware/hevo_runtime.h).  Only data is generated."""
 
 from __future__ import annotations
 
@@ -9,8 +10,11 @@ from pathlib import Path
 import jinja2
 
 from hevo import __version__, epuck
+from hevo.codegen import fixed
 from hevo.codegen.fixed import (
+    F_KIND,
     F_NHID,
+    F_NIN,
     LUT_MIN,
     LUT_SHIFT,
     LUT_SIZE,
@@ -33,6 +37,9 @@ C_KEYWORDS = frozenset(
      "sizeof", "static", "struct", "switch", "typedef", "union", "unsigned", "void", "volatile", "while", "_Bool",
      "_Complex", "_Imaginary")
 )  # fmt: skip
+
+
+RUNTIME = "hevo_runtime.h"  # firmware/: the controller runtime, written once
 
 
 class NameError_(ValueError):
@@ -65,9 +72,9 @@ def _env() -> jinja2.Environment:
 def generate(
     fp: FixedProgram, tree: str, out: Path, *, jbot: bool = True, source: str = "", ir: IRInverse | None = None
 ) -> list[Path]:
-    """Write PREFIX.h, PREFIX.c (PREFIX = hevo_TREE) and controller.h (the firmware's generic names) into
-    `out`; return their paths.  `ir` is the on-robot IR conversion, from the table the tree was evolved with
-    (default: the shipped one)."""
+    """Write PREFIX.h, PREFIX.c (PREFIX = hevo_TREE), controller.h (the firmware's generic names) and the
+    runtime hevo_runtime.h into `out`; return their paths.  `ir` is the on-robot IR conversion, from the table
+    the tree was evolved with (default: the shipped one)."""
     prefix = f"hevo_{c_name(tree)}".lower()
     node_defs, seen = [], set()
     for row, path in enumerate(fp.names):
@@ -76,6 +83,17 @@ def generate(
             raise NameError_(f"two nodes map to the C name {macro}")
         seen.add(macro)
         node_defs.append({"macro": macro, "row": row, "path": path})
+    ctrnn = fp.nodes[fp.nodes[:, F_KIND] != KIND_PREPROGRAMMED]
+    defines = [  # everything the runtime (firmware/hevo_runtime.h) takes from Python, by name
+        ("Q_X", Q_X), ("Q_W", Q_W), ("Q_RATE", Q_RATE), ("Q_Y", Q_Y), ("Y_SAT", f"((int32_t){Y_SAT})"),
+        ("LUT_MIN", f"((int32_t){LUT_MIN})"), ("LUT_SHIFT", LUT_SHIFT), ("LUT_SIZE", LUT_SIZE), ("JBOT", int(jbot)),
+        ("STEPS_PER_COMMAND", f"{STEPS_PER_COMMAND}L"), ("KIND_ARBITRATOR", KIND_ARBITRATOR),
+        ("KIND_PREPROGRAMMED", KIND_PREPROGRAMMED), ("PP_LINEAR", PP_LINEAR), ("PP_OFFLINE", PP_OFFLINE),
+        ("N_NODES", fp.nodes.shape[0]), ("N_LINKS", len(fp.links)), ("N_PARAMS", len(fp.params)),
+        ("N_RATES", len(fp.rates)), ("N_HIDDEN", fp.n_hidden), ("N_OUT", fp.n_out), ("N_ISTATE", fp.n_istate),
+        ("MAX_IN", int(ctrnn[:, F_NIN].max(initial=1))), ("MAX_HIDDEN", int(ctrnn[:, F_NHID].max(initial=1))),
+    ]  # fmt: skip
+    columns = sorted((v, k) for k, v in vars(fixed).items() if k.startswith("F_") and isinstance(v, int))
     ctx = {
         "prefix": prefix,
         "PREFIX": prefix.upper(),
@@ -93,24 +111,9 @@ def generate(
         "params": fp.params.tolist(),
         "rates": fp.rates.tolist(),
         "lut": fp.lut.tolist(),
-        "q_x": Q_X,
-        "q_w": Q_W,
-        "q_rate": Q_RATE,
-        "y_sat": Y_SAT,
-        "q_y": Q_Y,
-        "lut_min": LUT_MIN,
-        "lut_shift": LUT_SHIFT,
         "lut_size": LUT_SIZE,
-        "jbot": jbot,
-        "kind_arbitrator": KIND_ARBITRATOR,
-        "kind_preprogrammed": KIND_PREPROGRAMMED,
-        "pp_linear": PP_LINEAR,
-        "pp_offline": PP_OFFLINE,
-        "n_hidden": fp.n_hidden,
-        "n_out": fp.n_out,
-        "n_istate": fp.n_istate,
-        "max_hidden": max(1, int(fp.nodes[:, F_NHID].max())),
-        "steps_per_command": STEPS_PER_COMMAND,
+        "defines": defines,
+        "columns": [k for _, k in columns],
         "ir": ir if ir is not None else ir_inverse(),
         "flash_threshold": FLASH_THRESHOLD,
         "flash_latch": FLASH_LATCH,
@@ -126,4 +129,6 @@ def generate(
         p = out / name
         atomic_write_text(p, env.get_template(tpl).render(**ctx))
         paths.append(p)
-    return paths
+    runtime = out / RUNTIME  # beside the data, so the export folder builds on its own
+    atomic_write_text(runtime, resources.files("hevo.firmware").joinpath(RUNTIME).read_text())
+    return [*paths, runtime]

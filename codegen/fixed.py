@@ -10,7 +10,8 @@ or int32, every product widened explicitly):
     accumulators  sum w . x                            Q23 in int32   (bound checked: |sum| < 2^31)
     hidden state y                                     Q20 in int32, saturated at +-Y_SAT (128.0)
     rate 0.2 / tau                                     Q15 in uint16  (at most 2.0 - 2^-15)
-    rate * (S - y)                                     int64 product, then >> 15 with rounding
+    rate * (S - y)                                     exact product, then >> 15 with rounding (the C forms it
+                                                       from two 16 x 16-bit products: |S - y| < 2^29)
 
 y keeps 8 bits below Q12 because a slow neuron's step 0.2 / tau * (S - y) is small: in Q12 it rounded to 0
 while |S - y| < 0.02 (tau = 31.6), a dead band that biased slow memories (a rescue tree whose float build

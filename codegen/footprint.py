@@ -1,7 +1,8 @@
 """Footprint of a generated controller, measured with the real cross compilers, not estimated.
 
-RAM  = .data + .bss of the controller object + its worst-case stack (from -fstack-usage along the call graph
-       of templates/tree.c.j2), flash = .text + .data (the tables are in flash: PROGMEM on the AVR).
+RAM  = .data + .bss of the controller object + its worst-case stack (the larger of -fstack-usage along the
+       runtime's call graph and the stack painted under simavr),
+flash = .text + .data (the tables are in flash: PROGMEM on the AVR).
 e-puck1 figures come from avr-gcc for the ATmega2560, the proxy for the dsPIC30F6014A (both 16-bit int, no
 FPU; XC16 is not in Debian); e-puck2 figures from arm-none-eabi-gcc for the Cortex-M4.  Cycles per control
 step are counted on the AVR under simavr, which is cycle-accurate.
@@ -20,14 +21,13 @@ from hevo.program import KIND_PREPROGRAMMED
 
 EPUCK1_MIPS = 14.7456e6
 CONTROL_PERIOD_S = 0.1
-# who calls whom in the generated C (tree.c.j2): the worst stack is the deepest chain
+# who calls whom in the runtime (firmware/hevo_runtime.h): the static stack is the deepest chain
 CALLS = {
     "step": ["step_ctrnn", "reset_subtree", "step_preprogrammed"],
-    "step_ctrnn": ["sigma", "rshift_round", "sat"],
+    "step_ctrnn": ["dot", "sigma", "rate_times", "sat"],
     "reset_subtree": ["reset_node"],
     "reset_node": ["sigma"],
-    "sigma": ["sat", "rshift_round"],
-    "step_preprogrammed": ["offline", "sat", "rshift_round"],
+    "step_preprogrammed": ["offline", "sat"],
     "init": ["reset_subtree"],
 }
 OFFLINE_HOOK_STACK = 16  # bytes the firmware's offline hook may use, counted in the budget
@@ -61,6 +61,7 @@ class Footprint:
     step_ms_on_epuck1: float | None
     nodes: list[NodeFootprint] = field(default_factory=list)
     over: list[str] = field(default_factory=list)
+    stack_painted_bytes: int | None = None  # measured under simavr (with the offline hook's allowance)
 
     def to_json(self) -> dict:
         return asdict(self)
@@ -128,17 +129,21 @@ def measure(
     data, bss = sec.get(".data", 0), sec.get(".bss", 0)
     stack = worst_stack((work / f"{prefix}.su").read_text(), prefix)
     ram = data + bss + stack
-    n_cycles = None
+    n_cycles = painted = None
     if cycles and robot == "epuck1":
-        # the worst step over random inputs and over the saturated ends, which drive arbitrators to switch
+        # the worst step over random inputs and over the saturated ends, which drive arbitrators to switch;
+        # the stack painted under those steps, return addresses, libgcc's helpers and the timer's interrupt in
         runs = (build_and_run("avr", gen_dir, prefix, work / "cycles", 1, 1000),
                 build_and_run("avr", gen_dir, prefix, work / "cycles-extreme", 2, 1000, extreme=True))  # fmt: skip
         n_cycles = max(r.cycles_max for r in runs)
+        painted = max(r.stack_max or 0 for r in runs) + OFFLINE_HOOK_STACK
+        stack = max(stack, painted)
+        ram = data + bss + stack
     fits = ram <= ram_budget
     over = [] if fits else [f"RAM {ram} B > budget {ram_budget} B (data {data}, bss {bss}, stack {stack})"]
     return Footprint(
         robot=robot, ram_bytes=ram, flash_bytes=text + data, data_bytes=data, bss_bytes=bss, stack_bytes=stack,
         ram_budget=ram_budget, fits=fits, cycles_per_step=n_cycles,
         step_ms_on_epuck1=None if n_cycles is None else round(1000 * n_cycles / EPUCK1_MIPS, 3), nodes=nodes,
-        over=over,
+        over=over, stack_painted_bytes=painted,
     )  # fmt: skip

@@ -37,6 +37,7 @@ class Run:
     checkpoints: list[tuple[int, int]]  # (steps, hash) every 1000 steps
     hash: int
     cycles_max: int
+    stack_max: int | None = None  # bytes below the call to the step it reached (painted; the AVR only)
 
 
 def _xorshift(s: int) -> int:
@@ -174,10 +175,10 @@ def worst_output_error(prog, fp: FixedProgram, steps: int = 2000, jbot: bool = T
 
 def _parse(text: str) -> Run:
     cps = [(int(a, 16), int(b, 16)) for a, b in re.findall(r"^([0-9a-f]{8}) ([0-9a-f]{8})$", text, re.M)]
-    m = re.search(r"hash ([0-9a-f]{8}) cycles ([0-9a-f]{8})", text)
+    m = re.search(r"hash ([0-9a-f]{8}) cycles ([0-9a-f]{8})(?: stack ([0-9a-f]{8}))?", text)
     if not m:
         raise HarnessError(f"no result line in the harness output:\n{text[-2000:]}")
-    return Run(cps, int(m.group(1), 16), int(m.group(2), 16))
+    return Run(cps, int(m.group(1), 16), int(m.group(2), 16), None if m.group(3) is None else int(m.group(3), 16))
 
 
 def _run(cmd: list[str], timeout: float, **kw) -> subprocess.CompletedProcess:
@@ -221,8 +222,8 @@ def build_and_run(
         return _parse(res.stdout)
     if target == "avr":
         elf = work / "equiv-avr.elf"
-        cc = _run(["avr-gcc", "-mmcu=atmega2560", *CFLAGS, "-Os", "-DHARNESS_CYCLES", *defs, *map(str, src),
-                   str(HARNESS / "avr.c"), "-o", str(elf)], 120)  # fmt: skip
+        cc = _run(["avr-gcc", "-mmcu=atmega2560", *CFLAGS, "-Os", "-DHARNESS_CYCLES", "-DHARNESS_STACK", *defs,
+                   *map(str, src), str(HARNESS / "avr.c"), "-o", str(elf)], 120)  # fmt: skip
         _check(cc, "avr-gcc")
         res = _run(["simavr", "-m", "atmega2560", "-f", "16000000", str(elf)], 1200)
         text = re.sub(r"\x1b\[[0-9;]*m", "", res.stdout + res.stderr)

@@ -8,7 +8,7 @@
   below a running baseline (an exponential average over about 8 cycles) sets the sensor to 1 for `latch`
   cycles, as the simulator's flash detector does; a light that stays on is absorbed by the baseline.
 
-The generated C computes the same integers (templates/tree.c.j2).
+The generated C computes the same integers (firmware/hevo_runtime.h).
 """
 
 from __future__ import annotations

@@ -184,7 +184,7 @@ def compile_program(root: Node) -> Program:
 
 
 # The arbitration rules, shared by the float walker below and the fixed-point one (codegen/fixed_nb.py); the
-# generated C spells the same rules out (templates/tree.c.j2), and tests hold all three together bit for bit.
+# generated C spells the same rules out (firmware/hevo_runtime.h), and tests hold all three together bit for bit.
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

@@ -4,6 +4,7 @@ the float and fixed-point trees side by side."""
 
 import dataclasses
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -104,13 +105,12 @@ def test_a_product_not_widened_is_caught_on_the_16_bit_target(generated, tmp_pat
     need("avr")
     fp, d, prefix, ref = generated["synthetic"]
     broken = tmp_path / "broken"
-    broken.mkdir()
-    (broken / f"{prefix}.h").write_text((d / f"{prefix}.h").read_text())
-    c = (d / f"{prefix}.c").read_text()
-    bad = c.replace("acc += (int32_t)RD16(PARAMS[p0 + i * a + j]) * (int32_t)x[RD16(LINKS[i0 + j])];",
-                    "acc += RD16(PARAMS[p0 + i * a + j]) * x[RD16(LINKS[i0 + j])];")  # fmt: skip
-    assert bad != c
-    (broken / f"{prefix}.c").write_text(bad)
+    shutil.copytree(d, broken)
+    rt = (d / "hevo_runtime.h").read_text()
+    bad = rt.replace("acc += (int32_t)RDP16(w) * x[0];", "acc += RDP16(w) * x[0];")
+    bad = bad.replace("acc += (int32_t)RDP16(w + 1) * x[1];", "acc += RDP16(w + 1) * x[1];")
+    assert bad.count("acc += RDP16(") == 3
+    (broken / "hevo_runtime.h").write_text(bad)
     assert build_and_run("host", broken, prefix, tmp_path / "h", 2024, 2000).hash == reference_run(fp, 2024, 2000).hash
     assert build_and_run("avr", broken, prefix, tmp_path / "a", 2024, 2000).hash != reference_run(fp, 2024, 2000).hash
 

@@ -38,6 +38,8 @@ def test_export_writes_c_and_a_measured_footprint(trained, tmp_path):
     assert (tmp_path / "hevo_small.c").exists() and (tmp_path / "hevo_small.h").exists()
     assert rep["fits"] and 0 < rep["ram_bytes"] <= rep["ram_budget"] == 2048
     assert rep["ram_bytes"] == rep["data_bytes"] + rep["bss_bytes"] + rep["stack_bytes"]
+    assert rep["stack_bytes"] >= rep["stack_painted_bytes"] > 16 + 3  # measured: at least a return address
+    assert (tmp_path / "hevo_runtime.h").read_text() == (ROOT / "firmware" / "hevo_runtime.h").read_text()
     assert rep["flash_bytes"] > 1000 and rep["cycles_per_step"] > 0 and rep["step_ms_on_epuck1"] < 10
     assert [n["node"] for n in rep["nodes"]] == ["top", "top/left", "top/fw", "top/back", "top/back/left",
                                                  "top/back/tr"]  # fmt: skip

@@ -20,6 +20,39 @@ uint32_t cycles_end(void);
 #define CYCLES_END() 0u
 #endif
 
+#ifdef HARNESS_STACK
+/* The stack painted below the call to HEVO_STEP and read back after it: the deepest a control step reached,
+ * its return address, libgcc's helpers and any interrupt taken meanwhile included (AVR only: SP). */
+#include <avr/io.h>
+#define STACK_PAINTED 1536u
+#define STACK_PATTERN 0xA5u
+static uint16_t stack_max;
+static void __attribute__((noinline)) stack_paint(uint16_t sp0)
+{
+    uint8_t *p = (uint8_t *)(sp0 - STACK_PAINTED), *end = (uint8_t *)(SP - 8u); /* not this call's own frame */
+    while (p < end) {
+        *p++ = STACK_PATTERN;
+    }
+}
+static void stack_read(uint16_t sp0)
+{
+    const uint8_t *p = (const uint8_t *)(sp0 - STACK_PAINTED);
+    uint16_t depth;
+    while (p < (const uint8_t *)sp0 && *p == STACK_PATTERN) {
+        p++;
+    }
+    depth = (uint16_t)(sp0 - (uint16_t)p + 1u);
+    if (depth > stack_max) {
+        stack_max = depth;
+    }
+}
+#define STACK_BEGIN() uint16_t sp0 = SP; stack_paint(sp0)
+#define STACK_END() stack_read(sp0)
+#else
+#define STACK_BEGIN()
+#define STACK_END()
+#endif
+
 #ifdef HARNESS_TRACE
 #include "trace.h" /* TRACE_STEPS rows of HEVO_N Q12 inputs recorded from simulated episodes */
 #endif
@@ -89,9 +122,13 @@ void harness(uint32_t seed, uint32_t steps)
             hold[i]--;
 #endif
         }
-        CYCLES_BEGIN();
-        leaf = HEVO_STEP(in, out);
-        c = CYCLES_END();
+        {
+            STACK_BEGIN();
+            CYCLES_BEGIN();
+            leaf = HEVO_STEP(in, out);
+            c = CYCLES_END();
+            STACK_END();
+        }
         if (c > cycles_max) {
             cycles_max = c;
         }
@@ -120,5 +157,9 @@ void harness(uint32_t seed, uint32_t steps)
     put_hex(h);
     put_str(" cycles ");
     put_hex(cycles_max);
+#ifdef HARNESS_STACK
+    put_str(" stack ");
+    put_hex(stack_max);
+#endif
     putch('\n');
 }
