@@ -10,8 +10,8 @@ from pathlib import Path
 import jinja2
 
 from hevo import __version__, epuck
-from hevo.codegen import fixed
-from hevo.codegen.fixed import (
+from hevo.controller import fixed
+from hevo.controller.fixed import (
     F_KIND,
     F_NHID,
     F_NIN,
@@ -26,9 +26,9 @@ from hevo.codegen.fixed import (
     Y_SAT,
     FixedProgram,
 )
-from hevo.codegen.inputs import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, IRInverse, ir_inverse
+from hevo.controller.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
+from hevo.controller.robot_io import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, IRInverse, ir_inverse
 from hevo.files import atomic_write_text
-from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
 from hevo.sim.world import SENSORS
 
 C_KEYWORDS = frozenset(

@@ -15,9 +15,9 @@ import subprocess
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from hevo.codegen.fixed import F_KIND, F_NHID, F_NOUT, F_PARAM, FixedProgram
 from hevo.codegen.harness import CFLAGS, HarnessError, available, build_and_run
-from hevo.program import KIND_PREPROGRAMMED
+from hevo.controller.fixed import F_KIND, F_NHID, F_NOUT, F_PARAM, FixedProgram
+from hevo.controller.program import KIND_PREPROGRAMMED
 
 EPUCK1_MIPS = 14.7456e6
 CONTROL_PERIOD_S = 0.1

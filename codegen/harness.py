@@ -12,8 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hevo.codegen.fixed import FixedProgram, new_state, reference_step, steps_per_s
-from hevo.codegen.inputs import FlashDetector, IRInverse, ir_input, ir_inverse
+from hevo.controller.fixed import FixedProgram, new_state, reference_step, steps_per_s
+from hevo.controller.robot_io import FlashDetector, IRInverse, ir_input, ir_inverse
 from hevo.files import atomic_write_text
 from hevo.sim.world import SENSORS
 
@@ -154,7 +154,7 @@ def reference_run(
 def worst_output_error(prog, fp: FixedProgram, steps: int = 2000, jbot: bool = True) -> dict:
     """Fixed against float on the harness's input stream: the worst and the median wheel-command error (in
     units of a full command) and how often both executors had the same primitive active."""
-    from hevo.program import Controller
+    from hevo.controller.program import Controller
 
     ctrl, st = Controller(prog, jbot_compat=jbot), new_state(fp)
     errs, agree, same = [], [], 0

@@ -1,8 +1,8 @@
 /* hevo_runtime.h — the controller runtime: one control cycle of any hevo tree, walked from its tables.
  *
  * Written by hand, once; `hevo export` generates only data (hevo_TREE.c: the tables, the sizes and the
- * formats as #defines, taken from codegen/fixed.py and hevo/epuck.py) and includes this file at its end, so
- * the compiler sees the tables as constants.  It computes exactly what codegen/fixed_nb.py computes (the
+ * formats as #defines, taken from hevo/controller/fixed.py and hevo/epuck.py) and includes this file at its end, so
+ * the compiler sees the tables as constants.  It computes exactly what hevo/controller/fixed_nb.py computes (the
  * equivalence harness checks it bit for bit on host, AVR and Cortex-M4): an arbitrator steps its CTRNN, then
  * hands control to the child whose output pre-activation u was highest at the previous cycle (the first
  * maximum); a newly chosen child is reset with its subtree; a locking behaviour holds control until its script

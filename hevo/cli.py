@@ -572,9 +572,9 @@ def watch(tree_file, node, task, config, sample, out, scale) -> None:
     import numpy as np
 
     from hevo.config import NodeConfig
+    from hevo.controller.program import compile_program
     from hevo.evaluate import Subject
     from hevo.pipeline import Resolver, read_result
-    from hevo.program import compile_program
     from hevo.tasks import TASKS
     from hevo.watch import episode, write_page
 

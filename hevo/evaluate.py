@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from hevo.config import NodeConfig
-from hevo.program import Program
+from hevo.controller.program import Program
 from hevo.sim.kernel import Outcomes, Recording, ctrnn_program, simulate
 from hevo.sim.world import SampleBatch
 from hevo.tasks import Task

@@ -9,15 +9,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from hevo.codegen.emit import NameError_, c_name, generate
-from hevo.codegen.fixed import QuantisationError, quantise
 from hevo.codegen.footprint import Footprint, measure
 from hevo.codegen.harness import HarnessError, verify, worst_output_error
-from hevo.codegen.inputs import ir_inverse
 from hevo.config import ConfigError
+from hevo.controller.fixed import QuantisationError, quantise
+from hevo.controller.program import Program
+from hevo.controller.robot_io import ir_inverse
 from hevo.epuck import ROBOT_INPUTS
 from hevo.files import atomic_write_text, dumps
 from hevo.pipeline import Resolver, Scale, robot_ir_table, robot_jbot_compat
-from hevo.program import Program
 from hevo.sim.world import SENSORS
 from hevo.tree import Tree
 

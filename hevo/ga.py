@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hevo.ctrnn import GENE_MAX, GENE_MIN
+from hevo.controller.ctrnn import GENE_MAX, GENE_MIN
 
 
 def initial_population(rng: np.random.Generator, size: int, genes: int, init_sd: float = 2.0) -> np.ndarray:

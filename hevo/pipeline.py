@@ -22,6 +22,7 @@ import numpy as np
 
 from hevo import __version__
 from hevo.config import ConfigError, NodeConfig, with_evolution
+from hevo.controller.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
 from hevo.evaluate import Subject
 from hevo.evolve import (
     Progress,
@@ -33,7 +34,6 @@ from hevo.evolve import (
 )
 from hevo.files import atomic_write, dumps, pid_alive
 from hevo.posteval import posteval_subject
-from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
 from hevo.sim.tables import IRTable, default_ir_table
 from hevo.tree import PreprogrammedConfig, ReferenceConfig, Tree, load_tree
 

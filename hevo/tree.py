@@ -14,7 +14,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from hevo.config import MAX_NAME, NAME, ConfigError, NodeConfig, anchor_files, format_errors, read_yaml
-from hevo.preprogrammed import BEHAVIOURS, Behaviour, behaviour_from
+from hevo.controller.preprogrammed import BEHAVIOURS, Behaviour, behaviour_from
 from hevo.sim.tables import TableError
 from hevo.tasks.maze import MazeFileError
 

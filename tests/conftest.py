@@ -7,7 +7,7 @@ import os
 import numpy as np
 import pytest
 
-from hevo.ctrnn import Layout
+from hevo.controller.ctrnn import Layout
 from hevo.sim.kernel import Outcomes, SimParams, ctrnn_program, simulate
 from hevo.sim.world import MAX_PHASES, REGION_NEUTRAL, SampleBuilder
 

@@ -12,12 +12,12 @@ import pytest
 from conftest import require
 
 from hevo.codegen.emit import NameError_, c_name, generate
-from hevo.codegen.fixed import ONE, Y_SAT, QuantisationError, new_state, quantise, reference_step
 from hevo.codegen.harness import TARGETS, build_and_run, recorded_trace, reference_run
-from hevo.ctrnn import Layout
+from hevo.controller.ctrnn import Layout
+from hevo.controller.fixed import ONE, Y_SAT, QuantisationError, new_state, quantise, reference_step
+from hevo.controller.preprogrammed import FollowWall, PushButton, Turn
+from hevo.controller.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Controller, Node, compile_program
 from hevo.pipeline import Resolver
-from hevo.preprogrammed import FollowWall, PushButton, Turn
-from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Controller, Node, compile_program
 from hevo.tasks import TASKS
 from hevo.tree import load_tree
 
@@ -163,7 +163,7 @@ def test_quantisation_refuses_sums_that_could_overflow_and_names_that_are_keywor
 
 
 def test_ir_input_inverts_the_table_as_the_simulator_does():
-    from hevo.codegen.inputs import ir_input, ir_inverse
+    from hevo.controller.robot_io import ir_input, ir_inverse
     from hevo.sim.tables import default_ir_table, raw_to_input
 
     t, inv = default_ir_table(), ir_inverse()
@@ -173,7 +173,7 @@ def test_ir_input_inverts_the_table_as_the_simulator_does():
 
 
 def test_flash_detector_latches_fifteen_cycles_on_a_drop_below_the_baseline():
-    from hevo.codegen.inputs import FlashDetector
+    from hevo.controller.robot_io import FlashDetector
 
     f = FlashDetector()
     seq = [3950] * 20 + [3800] * 40 + [3950] * 20  # a flash: ambient readings drop (higher = darker)
@@ -183,7 +183,7 @@ def test_flash_detector_latches_fifteen_cycles_on_a_drop_below_the_baseline():
 
 
 def test_the_compiled_fixed_point_controller_is_the_reference():
-    from hevo.codegen.fixed_nb import arrays, fixed_reset, fixed_step
+    from hevo.controller.fixed_nb import arrays, fixed_reset, fixed_step
 
     for seed, extreme in ((1, False), (2, True)):
         fp = quantise(synthetic(np.random.default_rng(seed), extreme=extreme))

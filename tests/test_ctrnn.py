@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from hevo.ctrnn import CTRNN, Layout, tau_from_gene
+from hevo.controller.ctrnn import CTRNN, Layout, tau_from_gene
 
 
 def test_genome_lengths_match_the_paper():

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from hevo.config import load_node
-from hevo.ctrnn import Layout
+from hevo.controller.ctrnn import Layout
 from hevo.evaluate import Subject, evaluate, generation_samples
 from hevo.evolve import RunState, evolve_run, prepare_output
 from hevo.exits import ExitCode

@@ -120,7 +120,7 @@ def test_names_never_reach_the_c_as_code(tmp_path):
 
 
 def _genes(rng, a, b, c):
-    from hevo.ctrnn import Layout
+    from hevo.controller.ctrnn import Layout
 
     return rng.normal(0, 3, Layout(a, b, c).genome_length).clip(-10, 10)
 
@@ -130,9 +130,9 @@ def test_one_hidden_neuron_compiles_and_a_tree_too_big_for_16_bit_tables_falls_b
     import numpy as np
 
     from hevo.codegen.emit import generate
-    from hevo.codegen.fixed import quantise
     from hevo.codegen.footprint import measure
-    from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
+    from hevo.controller.fixed import quantise
+    from hevo.controller.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
 
     rng = np.random.default_rng(0)
     ir = [0, 1, 2, 3]

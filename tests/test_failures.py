@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hevo.controller.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
 from hevo.evaluate import evaluate, posteval_samples
 from hevo.pipeline import Resolver, read_result
-from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
 from hevo.tree import load_tree
 
 ROOT = Path(__file__).resolve().parents[1]

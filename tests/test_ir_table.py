@@ -9,10 +9,10 @@ import pytest
 from conftest import require
 
 from hevo.codegen.emit import generate
-from hevo.codegen.fixed import quantise
 from hevo.codegen.harness import build_and_run, reference_run
-from hevo.codegen.inputs import ir_inverse
 from hevo.config import ConfigError, load_node
+from hevo.controller.fixed import quantise
+from hevo.controller.robot_io import ir_inverse
 from hevo.evaluate import Subject, evaluate, generation_samples
 from hevo.pipeline import Resolver, robot_ir_table
 from hevo.sim.tables import default_ir_table, load_ir_table

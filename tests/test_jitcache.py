@@ -18,8 +18,8 @@ def test_the_cache_directory_changes_with_any_source(tmp_path):
 
 
 def test_hevo_kernels_cache_under_the_hash_of_its_sources():
-    from hevo.codegen.fixed_nb import fixed_step
-    from hevo.ctrnn import ctrnn_step
+    from hevo.controller.ctrnn import ctrnn_step
+    from hevo.controller.fixed_nb import fixed_step
 
     if os.environ.get("NUMBA_CACHE_DIR"):
         pytest.skip("NUMBA_CACHE_DIR is set: the user's directory wins")

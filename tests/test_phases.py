@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 from conftest import outcomes
 
-from hevo.ctrnn import Layout
+from hevo.controller.ctrnn import Layout
+from hevo.controller.preprogrammed import MoveForward
+from hevo.controller.program import KIND_ARBITRATOR, Node, compile_program
 from hevo.evaluate import keyed
-from hevo.preprogrammed import MoveForward
-from hevo.program import KIND_ARBITRATOR, Node, compile_program
 from hevo.sim.kernel import SimParams, simulate
 from hevo.sim.world import (
     REACHED_GOAL,

@@ -4,10 +4,9 @@ locking, depth > 1; and the compiled kernel running the same program as the Pyth
 import numpy as np
 import pytest
 
-from hevo.ctrnn import Layout
-from hevo.evaluate import keyed
-from hevo.preprogrammed import FollowWall, Turn
-from hevo.program import (
+from hevo.controller.ctrnn import Layout
+from hevo.controller.preprogrammed import FollowWall, Turn
+from hevo.controller.program import (
     K_FSTATE,
     KIND_ARBITRATOR,
     KIND_PREPROGRAMMED,
@@ -17,6 +16,7 @@ from hevo.program import (
     Node,
     compile_program,
 )
+from hevo.evaluate import keyed
 from hevo.sim.kernel import SimParams, simulate
 from hevo.tasks import SolveMaze
 

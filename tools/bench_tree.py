@@ -22,10 +22,10 @@ import time
 
 import numpy as np
 
-from hevo.ctrnn import Layout
+from hevo.controller.ctrnn import Layout
+from hevo.controller.preprogrammed import FollowWall, Turn
+from hevo.controller.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
 from hevo.evaluate import keyed
-from hevo.preprogrammed import FollowWall, Turn
-from hevo.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
 from hevo.sim.kernel import SimParams, ctrnn_program, simulate
 from hevo.tasks import SolveMaze
 

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
+from hevo.controller.program import compile_program
 from hevo.evaluate import Subject, evaluate, posteval_samples
 from hevo.pipeline import Resolver, read_result
-from hevo.program import compile_program
 from hevo.tasks import TASKS
 from hevo.tree import load_tree
 

@@ -1,8 +1,8 @@
 """The off-board runner (paper §4): a trained tree driving an e-puck over its serial link, one cycle per 100 ms.
 
 Every cycle: read the calibrated proximity and ambient values, convert them to the network inputs the
-simulator produced (codegen/inputs.py: the inverted IR table, the flash detectors — the conversion the on-board
-code uses too), step the tree, send the wheel speeds in steps/s.  Each cycle is one JSON line in the log
+simulator produced (hevo/controller/robot_io.py: the inverted IR table, the flash detectors — the conversion the
+on-board code uses too), step the tree, send the wheel speeds in steps/s.  Each cycle is one JSON line in the log
 (docs/offboard.md).  The motors are stopped on every way out: the end of the run, an error, a failed link,
 and SIGINT, SIGTERM or SIGHUP (a closed terminal, a killed job), which end the run as `Stopped`.  A failed
 link is reopened with backoff a few times before the runner gives up; a run whose link failed and did not
@@ -22,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from hevo.codegen.fixed import ONE, steps_per_s
-from hevo.codegen.inputs import FlashDetector, ir_input, ir_inverse
+from hevo.controller.fixed import ONE, steps_per_s
+from hevo.controller.program import Controller, Program
+from hevo.controller.robot_io import FlashDetector, ir_input, ir_inverse
 from hevo.epuck import AMBIENT_INDEX, IR_INDEX
-from hevo.program import Controller, Program
 from hevo.robot.protocol import Link, ProtocolError
 from hevo.sim.tables import IRTable
 from hevo.sim.world import SENSORS

@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from hevo.codegen.fixed import ONE, steps_per_s
 from hevo.config import ConfigError
-from hevo.program import Controller, Program
+from hevo.controller.fixed import ONE, steps_per_s
+from hevo.controller.program import Controller, Program
 from hevo.sim.world import SENSORS
 
 ONE_CYCLE = "one cycle of `hevo offboard --log` per line"

@@ -2,7 +2,7 @@
 same samples — the paper's simulation-against-reality table, with a second physics engine for reality.
 
 In pymunk the tree sees what a robot would give it: raw calibrated IR and ambient values converted by the
-on-board input code (codegen/inputs.py), wheel commands rounded to motor steps.
+on-board input code (hevo/controller/robot_io.py), wheel commands rounded to motor steps.
 """
 
 from __future__ import annotations
@@ -11,11 +11,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hevo.codegen.fixed import ONE, steps_per_s
-from hevo.codegen.inputs import FlashDetector, ir_input, ir_inverse
+from hevo.controller.fixed import ONE, steps_per_s
+from hevo.controller.program import Controller, Program
+from hevo.controller.robot_io import FlashDetector, ir_input, ir_inverse
 from hevo.epuck import AMBIENT_INDEX, IR_INDEX
 from hevo.evaluate import Subject, posteval_samples
-from hevo.program import Controller, Program
 from hevo.robot.virtual import VirtualEpuck
 from hevo.sim.kernel import simulate
 from hevo.sim.world import SENSORS

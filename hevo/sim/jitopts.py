@@ -10,7 +10,6 @@ kernel is decorated.
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import os
 from pathlib import Path
 
@@ -20,11 +19,8 @@ FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 
 def _sources() -> tuple[Path, ...]:
-    """hevo's package folder, and codegen's where it is not inside it (a checkout maps codegen/ to hevo.codegen)."""
-    hevo_dir = Path(__file__).resolve().parents[1]
-    spec = importlib.util.find_spec("hevo.codegen")
-    where = [Path(p).resolve() for p in (spec.submodule_search_locations or [])] if spec else []
-    return (hevo_dir, *(p for p in where if hevo_dir not in p.parents))
+    """hevo's package folder: every kernel and everything they inline (hevo.sim, hevo.controller) is in it."""
+    return (Path(__file__).resolve().parents[1],)
 
 
 _SOURCES = _sources()
@@ -34,8 +30,8 @@ def numba_cache_dir(sources: tuple[Path, ...] = _SOURCES) -> Path:
     """Where compiled kernels are cached: a directory named by a hash of every source they are built from.
 
     Numba's own cache checks only the timestamp of the file that defines a kernel, not of the functions it
-    inlines from other modules (hevo.program, hevo.codegen.fixed_nb, ...): after such an edit it would serve stale
-    machine code.  A new hash is a new, empty cache, so an edit anywhere recompiles."""
+    inlines from other modules (hevo.controller.program, hevo.controller.fixed_nb, ...): after such an edit it would
+    serve stale machine code.  A new hash is a new, empty cache, so an edit anywhere recompiles."""
     digest = hashlib.sha256()
     for root in sources:
         for f in sorted(root.rglob("*.py")):

@@ -12,10 +12,10 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from hevo.codegen.fixed import FixedProgram
-from hevo.codegen.fixed_nb import arrays as fixed_arrays
-from hevo.codegen.fixed_nb import fixed_reset, fixed_step
-from hevo.program import (
+from hevo.controller.fixed import FixedProgram
+from hevo.controller.fixed_nb import arrays as fixed_arrays
+from hevo.controller.fixed_nb import fixed_reset, fixed_step
+from hevo.controller.program import (
     K_ISTATE,
     K_KIND,
     K_PARAM,
@@ -267,8 +267,8 @@ def run_kernel(
     out_clean, out_cross, out_doors, traj, sens_log, leaf_log,
 ):  # fmt: skip
     """Run every episode e = (genome ep_genome[e], sample ep_sample[e]) to its end, the controller being the
-    compiled program (`hevo.program`) with the genome written at `evo_off` — or, when `fixed`, its quantised
-    twin (codegen/fixed_nb.py) fed the sensor values in Q12.
+    compiled program (`hevo.controller.program`) with the genome written at `evo_off` — or, when `fixed`, its quantised
+    twin (hevo/controller/fixed_nb.py) fed the sensor values in Q12.
 
     `traj` (E_rec, steps, 3), `sens_log` (E_rec, steps, N_SENSORS) and `leaf_log` (E_rec, steps: the active
     primitive's row) record the first E_rec episodes.
@@ -636,7 +636,7 @@ def run_kernel(
 def ctrnn_program(inputs: list[int] | np.ndarray, hidden: int, outputs: int = 2) -> Program:
     """A single evolved CTRNN driving the wheels (and the clean actuator when `outputs` is 3): the program of
     a behaviour primitive under evolution."""
-    from hevo.program import KIND_PRIMITIVE, Node, compile_program
+    from hevo.controller.program import KIND_PRIMITIVE, Node, compile_program
 
     return compile_program(Node("primitive", KIND_PRIMITIVE, [int(i) for i in inputs], hidden, n_out=outputs))
 

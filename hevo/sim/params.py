@@ -28,7 +28,7 @@ class SimParams:
     light_ir_crossed: bool = True  # JBotEvolver raises the *opposite* side's IR
     near_range: float = 0.15  # m
     end_on_collision: bool = True
-    jbot_compat: bool = True  # CTRNN output-accumulation quirk (hevo.ctrnn)
+    jbot_compat: bool = True  # CTRNN output-accumulation quirk (hevo.controller.ctrnn)
     teammate_lag: int = 0  # once found, the teammate follows the robot's trail this many steps behind (0: stays)
     # two rooms (paper §7)
     dust_range: float = 0.3  # m from the body edge

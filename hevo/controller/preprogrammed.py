@@ -2,7 +2,7 @@
 
 Each behaviour is data, not code: a *linear reflex* of its inputs (wheel = clamp(bias + weights . inputs), in
 the wheel-command space [0, 1] where 0.5 stops a wheel) or a *timed script* of wheel commands that locks
-control until it ends.  `hevo.program` steps both kinds, and the generated C steps the same tables, so the
+control until it ends.  `hevo.controller.program` steps both kinds, and the generated C steps the same tables, so the
 rule "the same preprogrammed behaviours in simulation and on the real robot" holds by construction.
 
 The defaults are tuned for the e-puck in the paper's 0.3 m-cell mazes (0.2 m corridors): Follow Wall keeps the
@@ -18,7 +18,7 @@ from typing import Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from hevo.program import KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE, PP_SCRIPT, Node
+from hevo.controller.program import KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE, PP_SCRIPT, Node
 from hevo.sim.world import AXLE, DT, MAX_SPEED, SENSORS
 
 WALL_SENSORS = ["ir_front_right", "ir_right", "ir_left", "ir_front_left"]

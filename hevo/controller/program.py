@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numba as nb
 import numpy as np
 
-from hevo.ctrnn import Layout, ctrnn_reset, ctrnn_step
+from hevo.controller.ctrnn import Layout, ctrnn_reset, ctrnn_step
 from hevo.sim.jitopts import FASTMATH
 
 # node kinds
@@ -183,7 +183,7 @@ def compile_program(root: Node) -> Program:
 # ---------------------------------------------------------------- stepping (numba; the C mirrors this)
 
 
-# The arbitration rules, shared by the float walker below and the fixed-point one (codegen/fixed_nb.py); the
+# The arbitration rules, shared by the float walker below and the fixed-point one (hevo/controller/fixed_nb.py); the
 # generated C spells the same rules out (firmware/hevo_runtime.h), and tests hold all three together bit for bit.
 
 

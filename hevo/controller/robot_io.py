@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hevo.codegen.fixed import ONE
+from hevo.controller.fixed import ONE
 from hevo.sim.tables import IRTable, default_ir_table
 
 FLASH_THRESHOLD = 50  # raw ambient units below the baseline (a calibration parameter)

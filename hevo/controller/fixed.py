@@ -1,6 +1,6 @@
 """Quantisation of a compiled tree and the pure-integer reference of one control cycle.
 
-The generated C (templates/) and codegen/fixed_nb.py compute the same integers; `reference_step`
+The generated C (templates/) and hevo/controller/fixed_nb.py compute the same integers; `reference_step`
 (stepping fixed_nb from Python) is the oracle the C is checked against bit for bit.  Formats (all values int16
 or int32, every product widened explicitly):
 
@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hevo import epuck
-from hevo.program import (
+from hevo.controller.program import (
     K_CHILD,
     K_END,
     K_IN,
@@ -175,7 +175,7 @@ def quantise(prog: Program) -> FixedProgram:
 
 
 # ------------------------------------------------------------------ the integer reference (mirrors the C)
-# One definition of the fixed-point cycle: codegen/fixed_nb.py (numba), which the batched simulator runs too.
+# One definition of the fixed-point cycle: hevo/controller/fixed_nb.py (numba), which the batched simulator runs too.
 # These wrappers step it one cycle at a time from Python for the equivalence harness and the tests.
 
 
@@ -195,7 +195,7 @@ class FixedState:
 
 
 def new_state(fp: FixedProgram) -> FixedState:
-    from hevo.codegen.fixed_nb import arrays, fixed_reset
+    from hevo.controller.fixed_nb import arrays, fixed_reset
 
     nodes, links, prm, rates, lut = tables = arrays(fp)
     st = FixedState(
@@ -214,8 +214,8 @@ def new_state(fp: FixedProgram) -> FixedState:
 
 def reference_step(fp: FixedProgram, st: FixedState, x: list[int], jbot: bool = True) -> tuple[int, int, int, int]:
     """One control cycle from Q12 inputs `x` (one per sensor): (left, right, clean) commands in Q12 and the row
-    of the active primitive.  Mirrors hevo.program.program_step in integers."""
-    from hevo.codegen.fixed_nb import fixed_step
+    of the active primitive.  Mirrors hevo.controller.program.program_step in integers."""
+    from hevo.controller.fixed_nb import fixed_step
 
     nodes, links, prm, rates, lut = st.tables
     xs = np.asarray(x, dtype=np.int64)

@@ -1,9 +1,9 @@
 """The fixed-point controller compiled with numba, so the batched simulator can run it (fixed vs float).
 
-The same integer operations as codegen/fixed.py's reference (a test checks the two agree bit for bit), on
+The same integer operations as hevo/controller/fixed.py's reference (a test checks the two agree bit for bit), on
 int64 arrays: `fixed_reset` and `fixed_step`, called by hevo.sim.kernel when it is given a quantised program.
-The arbitration rules themselves (which child, scripted behaviours and locking) are hevo.program's, shared with
-the float walker.
+The arbitration rules themselves (which child, scripted behaviours and locking) are hevo.controller.program's,
+shared with the float walker.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from hevo.codegen.fixed import (
+from hevo.controller.fixed import (
     F_CHILD,
     F_END,
     F_HOFF,
@@ -36,7 +36,14 @@ from hevo.codegen.fixed import (
     Y_SAT,
     FixedProgram,
 )
-from hevo.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE, choose_child, script_tick
+from hevo.controller.program import (
+    KIND_ARBITRATOR,
+    KIND_PREPROGRAMMED,
+    PP_LINEAR,
+    PP_OFFLINE,
+    choose_child,
+    script_tick,
+)
 
 _OPTS = dict(cache=True, error_model="numpy")
 
