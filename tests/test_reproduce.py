@@ -63,4 +63,4 @@ def test_hevo_plot_draws_a_trees_runs_and_one_run_directory(tmp_path):
     r = CliRunner().invoke(main, ["plot", str(run), "--out", str(tmp_path / "run.png")])
     assert r.exit_code == 0 and (tmp_path / "run.png").stat().st_size > 5000, r.output
     r = CliRunner().invoke(main, ["plot", str(tmp_path), "--out", str(tmp_path / "x.png")])
-    assert r.exit_code == 2 and "not a node's run directory" in r.output and "Traceback" not in r.output
+    assert r.exit_code == 2 and "no node.json here" in r.output and "Traceback" not in r.output
