@@ -25,6 +25,7 @@ from hevo.controller.fixed import (
     STEPS_PER_COMMAND,
     Y_SAT,
     FixedProgram,
+    reset_z,
 )
 from hevo.controller.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
 from hevo.controller.robot_io import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, IRInverse, ir_inverse
@@ -111,6 +112,7 @@ def generate(
         "params": fp.params.tolist(),
         "rates": fp.rates.tolist(),
         "lut": fp.lut.tolist(),
+        "reset_z": reset_z(fp).tolist(),
         "lut_size": LUT_SIZE,
         "defines": defines,
         "columns": [k for _, k in columns],

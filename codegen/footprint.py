@@ -103,7 +103,7 @@ def measure(
         if r[F_KIND] == KIND_PREPROGRAMMED:
             flash, state = 2 * (end - int(r[F_PARAM])), 2 * 2  # its table; segment and step
         else:
-            flash, state = 2 * (end - int(r[F_PARAM])) + 2 * b, 6 * b + 6 * c + 2  # weights, rates; y, z, o, u, choice
+            flash, state = 2 * (end - int(r[F_PARAM])) + 4 * b, 6 * b + 6 * c + 2  # weights, rates, reset z; y, z, o, u
         nodes.append(NodeFootprint(name, flash, state))
     too_big = [
         f"the {what} table is {2 * n} B: the generated C indexes its tables with 16-bit offsets, and the e-puck1 "

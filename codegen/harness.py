@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hevo.controller.fixed import FixedProgram, new_state, reference_step, steps_per_s
+from hevo.controller.fixed import FixedProgram, new_state, reference_step, reset_z, steps_per_s
 from hevo.controller.robot_io import FlashDetector, IRInverse, ir_input, ir_inverse
 from hevo.files import atomic_write_text
 from hevo.sim.world import SENSORS
@@ -124,7 +124,7 @@ def reference_run(
     inv = ir if ir is not None else ir_inverse()
     flashes = [FlashDetector(), FlashDetector()]
     h = 2166136261
-    for table in (fp.nodes.ravel(), fp.links, fp.params, fp.rates, fp.lut):  # the C's table_digest
+    for table in (fp.nodes.ravel(), fp.links, fp.params, fp.rates, fp.lut, reset_z(fp)):  # the C's table_digest
         for v in table:
             h = _fnv(h, int(v))
     cps = []

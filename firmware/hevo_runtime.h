@@ -13,7 +13,8 @@
  *   formats    Q_X, Q_W, Q_RATE, Q_Y, Y_SAT, LUT_MIN, LUT_SHIFT, LUT_SIZE, JBOT, STEPS_PER_COMMAND
  *   kinds      KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE; the node-table columns F_* and FCOLS
  *   sizes      N_NODES, N_LINKS, N_PARAMS, N_RATES, N_HIDDEN, N_OUT, N_ISTATE, MAX_IN, MAX_HIDDEN
- *   tables     NODES[N_NODES][FCOLS], LINKS, PARAMS, RATES, LUT, declared HEVO_CONST (this file defines it)
+ *   tables     NODES[N_NODES][FCOLS], LINKS, PARAMS, RATES, LUT and RESET_Z (each hidden neuron's output after
+ *              a reset), declared HEVO_CONST (this file defines it)
  *   inputs     IR_FLOOR, IR_TOP, IR_SEGMENTS and IR_HI16, IR_LO16, IR_V0, IR_SLOPE; FLASH_THRESHOLD,
  *              FLASH_LATCH, BASELINE_SHIFT
  *   names      the public names of controller.h (hevo_init, hevo_step, ...), mapped to the tree's prefix
@@ -97,8 +98,7 @@ static int32_t dot(const int16_t *w, const int16_t *x, int16_t n)
 
 static void reset_node(int16_t n)
 {
-    int16_t a = NODE(n, F_NIN), b = NODE(n, F_NHID), c = NODE(n, F_NOUT);
-    int16_t p0 = NODE(n, F_PARAM), h0 = NODE(n, F_HOFF), o0 = NODE(n, F_OOFF), i;
+    int16_t b = NODE(n, F_NHID), c = NODE(n, F_NOUT), h0 = NODE(n, F_HOFF), o0 = NODE(n, F_OOFF), i;
     if (NODE(n, F_KIND) == KIND_PREPROGRAMMED) {
         ist[NODE(n, F_ISTATE)] = 0;
         ist[NODE(n, F_ISTATE) + 1] = 0;
@@ -106,7 +106,7 @@ static void reset_node(int16_t n)
     }
     for (i = 0; i < b; i++) {
         y[h0 + i] = 0;
-        z[h0 + i] = sigma((int32_t)RD16(PARAMS[p0 + a * b + b * b + i]) * 2);
+        z[h0 + i] = RD16(RESET_Z[h0 + i]); /* sigma(bias), computed when the tree was generated */
     }
     for (i = 0; i < c; i++) {
         o[o0 + i] = 0;
@@ -347,6 +347,9 @@ uint32_t hevo_table_digest(uint32_t h, uint32_t (*fold)(uint32_t, uint16_t))
     }
     for (i = 0; i < LUT_SIZE; i++) {
         h = fold(h, (uint16_t)RD16(LUT[i]));
+    }
+    for (i = 0; i < N_HIDDEN; i++) {
+        h = fold(h, (uint16_t)RD16(RESET_Z[i]));
     }
     return h;
 }

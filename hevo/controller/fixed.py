@@ -212,6 +212,12 @@ def new_state(fp: FixedProgram) -> FixedState:
     return st
 
 
+def reset_z(fp: FixedProgram) -> np.ndarray:
+    """Each hidden neuron's output just after a reset, sigma(bias), as the integer reset computes it: the robot's
+    runtime copies it from a table instead of computing 10 sigmas a node when an arbitrator switches."""
+    return new_state(fp).z[: fp.n_hidden].copy()
+
+
 def reference_step(fp: FixedProgram, st: FixedState, x: list[int], jbot: bool = True) -> tuple[int, int, int, int]:
     """One control cycle from Q12 inputs `x` (one per sensor): (left, right, clean) commands in Q12 and the row
     of the active primitive.  Mirrors hevo.controller.program.program_step in integers."""
