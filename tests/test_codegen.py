@@ -273,3 +273,47 @@ def test_one_more_on_any_table_entry_is_caught_by_the_harness(tmp_path, table):
         assert run.hash != ref.hash, f"{table} entry {flat} + 1 went unnoticed"
     generate(fp, "same", tmp_path / "same")  # and the true table matches
     assert build_and_run("host", tmp_path / "same", "hevo_same", tmp_path / "sw", 1, 1000).hash == ref.hash
+
+
+RATE_TIMES_CHECK = r"""
+#include <stdio.h>
+void %(prefix)s_offline(uint8_t node) { (void)node; }
+static uint32_t s = 2463534242u;
+static uint32_t next(void) { s ^= s << 13; s ^= s >> 17; s ^= s << 5; return s; }
+static int check(uint16_t rate, int32_t delta)
+{
+    int64_t want = ((int64_t)rate * delta + ((int64_t)1 << (Q_RATE - 1))) >> Q_RATE;
+    return (int32_t)want != rate_times(rate, delta);
+}
+int main(void)
+{
+    long bad = 0, i;
+    const int32_t edge[] = { 0, 1, -1, 2, -2, 65535, -65536, 65536, -65537, (1L << 29) - 1, -(1L << 29) + 1 };
+    const uint16_t rates[] = { 0, 1, 16384, 32767, 32768, 65535 };
+    unsigned e, r;
+    for (e = 0; e < sizeof edge / sizeof edge[0]; e++)
+        for (r = 0; r < sizeof rates / sizeof rates[0]; r++)
+            bad += check(rates[r], edge[e]);
+    for (i = 0; i < 4000000L; i++) {
+        int32_t delta = (int32_t)next() >> (2 + next() %% 30); /* every magnitude below 2^29 */
+        bad += check((uint16_t)next(), delta);
+    }
+    printf("%%ld\n", bad);
+    sigma(0); hevo_init(); /* the rest of the runtime is used */
+    return 0;
+}
+"""
+
+
+def test_the_runtime_forms_rate_times_delta_as_the_64_bit_product_does(generated, tmp_path):
+    """rate x (S - y) >> Q_RATE from two 16 x 16-bit products equals the exact product for every |S - y| below
+    2^29, the bound the accumulator analysis and the saturated hidden state keep (firmware/hevo_runtime.h)."""
+    import subprocess
+
+    need("host")
+    _, d, prefix, _ = generated["synthetic"]
+    src = tmp_path / "rate_times.c"
+    src.write_text(f'#include "{prefix}.c"\n' + RATE_TIMES_CHECK % {"prefix": prefix})
+    exe = tmp_path / "rate_times"
+    subprocess.run(["gcc", "-std=c99", "-O2", "-I", str(d), str(src), "-o", str(exe)], check=True)
+    assert subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.strip() == "0"
