@@ -44,7 +44,8 @@ def _threads(n: int | None) -> None:
 
 class _Commands(click.Group):
     """Ctrl-C ends any command with 130, as the shell reports SIGINT, instead of click's "Aborted!" and 1 (which
-    means DIFFERS here); a command with something to stop (hevo offboard's motors) stops it first itself."""
+    means DIFFERS here); a command with something to stop (hevo offboard's motors) stops it first itself.  An
+    OSError no command foresaw is a clear error naming the file, not a traceback."""
 
     def invoke(self, ctx: click.Context):
         try:
@@ -52,6 +53,9 @@ class _Commands(click.Group):
         except KeyboardInterrupt:
             console.print("interrupted; an evolution resumes from its last checkpoint on the next hevo evolve")
             sys.exit(ExitCode.signalled(signal.SIGINT))
+        except OSError as exc:  # the file system refused (name too long, permissions, a device gone): say which
+            where = f"{exc.filename}: " if exc.filename else ""
+            _fail(f"{where}{exc.strerror or exc}")
 
 
 @click.group(cls=_Commands, context_settings={"show_default": True, "max_content_width": 100})

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from hevo.config import MAX_NAME, NAME, ConfigError, NodeConfig, anchor_files, format_errors, read_yaml
 from hevo.controller.preprogrammed import BEHAVIOURS, Behaviour, behaviour_from
@@ -19,6 +19,9 @@ from hevo.sim.tables import TableError
 from hevo.tasks.maze import MazeFileError
 
 KINDS = ("evolved-primitive", "evolved-arbitrator", "preprogrammed", "reference")
+
+
+MAX_PATH, MAX_PART = 1024, 255  # a results or work directory: what Linux file systems take
 
 
 class _Strict(BaseModel):
@@ -32,6 +35,17 @@ class TreeHeader(_Strict):
     work: str | None = None  # run directories (default: runs/TREE under the current directory)
     defaults: dict[str, Any] = Field(default_factory=dict)  # merged into every evolved node
     nodes: dict[str, dict[str, Any]]
+
+    @field_validator("results", "work")
+    @classmethod
+    def _a_path(cls, v: str | None) -> str | None:
+        """A directory the file system can hold: checked here, not by an OSError deep in a run."""
+        if v is None:
+            return v
+        parts = Path(v).parts
+        if not v or "\x00" in v or len(v) > MAX_PATH or any(len(q.encode()) > MAX_PART for q in parts):
+            raise ValueError(f"expected a directory path (at most {MAX_PATH} characters, {MAX_PART} bytes a part)")
+        return v
 
 
 class PreprogrammedConfig(_Strict):

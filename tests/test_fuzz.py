@@ -386,3 +386,16 @@ def test_a_damaged_run_directory_is_refused_by_every_command_that_reads_it(tmp_p
         prepare_output(load_node(NODE), out)
     except ConfigError as exc:
         assert "node.json" in str(exc) or "different configuration" in str(exc)
+
+
+def test_a_directory_name_too_long_for_the_file_system_is_a_clear_error(tmp_path):
+    """Found by the tree fuzz: `results:` of 300 characters ended in ENAMETOOLONG deep in `hevo status`."""
+    data = _yaml_of(TREE)
+    data["results"] = "x" * 300
+    path = tmp_path / "tree.yaml"
+    path.write_text(_dump(data))
+    with pytest.raises(ConfigError, match=r"results: expected a directory path"):
+        load_tree(path)
+    r = CliRunner().invoke(main, ["status", str(TREE), "--results", str(tmp_path / ("y" * 300))])
+    assert r.exit_code == 2 and "File name too long" in r.output, r.output
+    assert r.exception is None or isinstance(r.exception, SystemExit), repr(r.exception)
