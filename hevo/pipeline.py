@@ -199,7 +199,7 @@ class Resolver:
         r = read_result(self.tree, name)
         key = self.key(name)
         if r is not None and key is not None and r["key"] == key:
-            return NodeStatus(name, spec.kind, DONE, f"run {r['run']}, gen. {r['generation']}",
+            return NodeStatus(name, spec.kind, DONE, f"run {r['run']}",
                               r["best_solve_rate"], r["mean_solve_rate"], r.get("fresh_solve_rate"))  # fmt: skip
         best = r["best_solve_rate"] if r else None
         mean = r["mean_solve_rate"] if r else None
