@@ -144,6 +144,28 @@ def test_rescue_arena_layout():
         assert not blocking.any()
 
 
+@pytest.mark.parametrize("rules", ["jbotevolver", "hevo-0.1"])
+def test_rescue_wrong_cells_are_the_other_arm_ends(rules):
+    """JBotEvolver's forbidden squares are the other paths' last cells (TMazeEnvironment), so the robot may
+    enter the first cell of a wrong arm and come back; hevo 0.1 made every cell off the path wrong."""
+    for name in ("rescue", "return-to-room", "rescue-maze"):
+        T = TASKS[name]
+        batch = T(T.Opts(rules=rules)).samples([keyed(5, 0, k) for k in range(4)], [0, 1, 2, 3])
+        phases = {"rescue": (1, 2), "return-to-room": (0,), "rescue-maze": (0,)}[name]
+        for k in range(4):
+            cs = batch.region_geom[k, 2]
+            x_arm = 3 * cs if k < 2 else -3 * cs  # paths 0, 1 end in the right arms, 2, 3 in the left ones
+            y_end, y_other = (1 * cs, -3 * cs) if k % 2 == 0 else (-3 * cs, 1 * cs)
+            first_of_other = (x_arm, -2 * cs if y_other < 0 else 0.0)  # the wrong arm's cell next to its junction
+            crossing_other = (-x_arm / 3 * 2, -1 * cs)  # the far side's crossing corridor, off the path
+            for layer in phases:
+                assert region(batch, k, layer, x_arm, y_other) == REGION_WRONG
+                want = REGION_NEUTRAL if rules == "jbotevolver" else REGION_WRONG
+                assert region(batch, k, layer, *first_of_other) == want
+                assert region(batch, k, layer, *crossing_other) == want
+                assert region(batch, k, layer, x_arm, y_end) != REGION_WRONG
+
+
 def test_return_to_room_starts_at_an_arm_end_with_the_teammate():
     task = TASKS["return-to-room"]()
     batch = task.samples([keyed(4, 1, k) for k in range(4)], [0, 1, 2, 3])
@@ -156,10 +178,12 @@ def test_return_to_room_starts_at_an_arm_end_with_the_teammate():
         assert batch.light_start[k + 1] == batch.light_start[k]  # no lights on the way back
 
 
-@pytest.mark.parametrize("heading", ["out", "in", "both"])
+@pytest.mark.parametrize("heading", ["out", "in", "both", None])
 def test_return_to_room_start_heading(heading):
     T = TASKS["return-to-room"]
-    batch = T(T.Opts(start_heading=heading)).samples([keyed(4, 2, k) for k in range(40)], [k % 4 for k in range(40)])
+    opts = T.Opts() if heading is None else T.Opts(start_heading=heading)
+    heading = heading or "in"  # JBotEvolver's inverse start faces the dead end
+    batch = T(opts).samples([keyed(4, 2, k) for k in range(40)], [k % 4 for k in range(40)])
     # out of an arm end is towards the crossing corridor: down from the upper arms, up from the lower ones
     out = np.where(batch.start[:, 1] > 0, -np.pi / 2, np.pi / 2)
     off = np.degrees(np.angle(np.exp(1j * (batch.start[:, 2] - out))))

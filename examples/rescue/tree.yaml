@@ -58,7 +58,9 @@ nodes:
   return-to-room:
     kind: evolved-arbitrator
     task: return-to-room
-    task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
+    # evolved before collisions ended samples and with a uniform start heading (JBotEvolver's faces the dead end):
+    # deviations
+    task_options: {end_on_collision: false, start_heading: any}
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     children: [follow-wall, turn-left, turn-right]
     evolution: {runs: 10, population: 100, samples: 50, generations: 200}

@@ -320,7 +320,7 @@ class _RescueArena(Task):
         add_rescue_sample(
             b, self.maze, cfg, rng, cfg=cfg, n_ir_rows=n_rows, mode=self.mode, side=tuple(o.side),
             box_side=tuple(o.box_side), three_boxes_above=o.three_boxes_above,
-            start_heading=getattr(o, "start_heading", "any"),
+            start_heading=getattr(o, "start_heading", "in"), wrong_exits_only=o.rules == "jbotevolver",
         )  # fmt: skip
 
 
@@ -340,9 +340,10 @@ class Rescue(_RescueArena):
 
 
 class ReturnToRoomOpts(RescueOpts):
-    # out: facing out of the arm (the paper's inversetmaze0 file); in: facing its dead end, as the robot meets
-    # its teammate in the whole rescue; both: either, at random; any: a uniform heading
-    start_heading: Literal["out", "in", "both", "any"] = "any"
+    # in: facing the arm's dead end, +-20 deg, as JBotEvolver starts the paper's inversetmaze0 file
+    # (TMazeEnvironment `inverse`) and as the robot meets its teammate in the whole rescue; out: facing out of
+    # the arm; both: either, at random; any: a uniform heading (examples/rescue's)
+    start_heading: Literal["out", "in", "both", "any"] = "in"
 
 
 class ReturnToRoom(_RescueArena):
@@ -376,7 +377,7 @@ class RescueMaze(_RescueArena):
         add_rescue_sample(
             b, self.maze, cfg, rng, cfg=cfg, n_ir_rows=n_rows, mode="maze", side=tuple(o.side),
             box_side=tuple(o.box_side), three_boxes_above=o.three_boxes_above, start_depth=tuple(o.start_depth),
-            heading_jitter_deg=o.heading_jitter_deg,
+            heading_jitter_deg=o.heading_jitter_deg, wrong_exits_only=o.rules == "jbotevolver",
         )  # fmt: skip
 
     def fitness(self, out, batch, max_steps):

@@ -57,12 +57,14 @@ def add_rescue_sample(
     side: tuple[float, float] = (1.0, 1.2),
     box_side: tuple[float, float] = (0.05, 0.2),
     three_boxes_above: float = 1.1,
-    start_heading: str = "any",
+    start_heading: str = "in",
     start_depth: tuple[float, float] = (0.0, 0.1),
     heading_jitter_deg: float = 30.0,
+    wrong_exits_only: bool = True,
 ) -> None:
     """One sample of the rescue (`mode="rescue"`), of Return to Room (`mode="return"`) or of the maze phase
-    alone (`mode="maze"`) on `path` of `m`."""
+    alone (`mode="maze"`) on `path` of `m`.  In the maze and return phases the wrong cells are the other paths'
+    ends (`wrong_exits_only`: JBotEvolver's forbidden squares), or every maze cell off the path (hevo 0.1)."""
     s = CELL + rng.uniform(-CELL_JITTER, CELL_JITTER)
     cells = m.paths[path]
     start_cell = cells[0]
@@ -100,6 +102,9 @@ def add_rescue_sample(
     # region map in maze cells, extended down over the room
     on_path = set(cells)
     goal_cell = cells[-1]
+    wrong_cells = set(range(len(m.cells))) - on_path
+    if wrong_exits_only:
+        wrong_cells &= {p[-1] for p in m.paths}
     lo = m.cells.min(axis=0).copy()
     hi = m.cells.max(axis=0).copy()
     lo[0] = min(lo[0], int(np.floor((x0 - t) / s + 0.5)))
@@ -116,7 +121,7 @@ def add_rescue_sample(
             elif c in maze_at:
                 k = maze_at[c]
                 layers[0, j, i] = REGION_ADVANCE
-                wrong = k not in on_path
+                wrong = k in wrong_cells
                 layers[1, j, i] = REGION_WRONG if wrong else REGION_NEUTRAL
                 layers[2, j, i] = REGION_WRONG if wrong else REGION_NEUTRAL
     teammate = tuple(m.cells[goal_cell] * s)
@@ -134,8 +139,8 @@ def add_rescue_sample(
         labels, waypoints, phase_on_near = layers, [exit_pt, teammate, exit_pt], 1
         goal, goal_dist = exit_pt, float(np.hypot(exit_pt[0] - px, exit_pt[1] - py))
     elif mode == "return":
-        # at the end of the arm: facing out of it (the paper's inversetmaze0 file), into its dead end (as the
-        # robot meets its teammate in the whole rescue), or any heading
+        # at the end of the arm: facing its dead end (JBotEvolver's `inverse` start in the paper's inversetmaze0
+        # file, and how the robot meets its teammate in the whole rescue), out of it, either, or any heading
         end = m.cells[goal_cell].astype(float)
         px, py = end * s + rng.uniform(-START_JITTER, START_JITTER, size=2)
         if start_heading == "any":
@@ -146,6 +151,7 @@ def add_rescue_sample(
             heading = float(np.arctan2(out[1], out[0])) + jitter
             if start_heading == "in" or (start_heading == "both" and rng.integers(0, 2)):
                 heading += np.pi
+            heading = float(np.angle(np.exp(1j * heading)))  # in [-pi, pi]
         start = (px, py, heading)
         teammate = (px, py)  # already found: it follows from the first cycle
         labels, waypoints, phase_on_near = layers[2], [exit_pt], -1
