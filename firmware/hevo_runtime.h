@@ -5,8 +5,8 @@
  * the compiler sees the tables as constants.  It computes exactly what hevo/controller/fixed_nb.py computes (the
  * equivalence harness checks it bit for bit on host, AVR and Cortex-M4): an arbitrator steps its CTRNN, then
  * hands control to the child whose output pre-activation u was highest at the previous cycle (the first
- * maximum); a newly chosen child is reset with its subtree; a locking behaviour holds control until its script
- * ends.  Every product is widened before it is formed (16-bit int on the e-puck1), right shifts round and are
+ * maximum); a newly chosen child is reset with its subtree (its output accumulators keep their values where
+ * the arbitrator's F_KEEP says so, as JBotEvolver's networks did); a locking behaviour holds control until its script ends.  Every product is widened before it is formed (16-bit int on the e-puck1), right shifts round and are
  * arithmetic, as gcc, avr-gcc and XC16 make them.  No malloc, no float, no libc.
  *
  * The includer defines, before including it:
@@ -96,7 +96,9 @@ static int32_t dot(const int16_t *w, const int16_t *x, int16_t n)
     return acc;
 }
 
-static void reset_node(int16_t n)
+/* Node n to its start state.  keep_outputs: the output accumulators keep their values, as JBotEvolver resets
+ * a re-selected network (its hidden states only); a sample starts from zero. */
+static void reset_node(int16_t n, int16_t keep_outputs)
 {
     int16_t b = NODE(n, F_NHID), c = NODE(n, F_NOUT), h0 = NODE(n, F_HOFF), o0 = NODE(n, F_OOFF), i;
     if (NODE(n, F_KIND) == KIND_PREPROGRAMMED) {
@@ -108,7 +110,7 @@ static void reset_node(int16_t n)
         y[h0 + i] = 0;
         z[h0 + i] = RD16(RESET_Z[h0 + i]); /* sigma(bias), computed when the tree was generated */
     }
-    for (i = 0; i < c; i++) {
+    for (i = 0; i < c && !keep_outputs; i++) {
         o[o0 + i] = 0;
         u[o0 + i] = 0;
     }
@@ -117,17 +119,17 @@ static void reset_node(int16_t n)
     }
 }
 
-static void reset_subtree(int16_t n)
+static void reset_subtree(int16_t n, int16_t keep_outputs)
 {
     int16_t m, end = NODE(n, F_END);
     for (m = n; m < end; m++) {
-        reset_node(m);
+        reset_node(m, keep_outputs);
     }
 }
 
 void hevo_init(void)
 {
-    reset_subtree(0);
+    reset_subtree(0, 0);
     ist[0] = -1;
 }
 
@@ -241,7 +243,7 @@ uint8_t hevo_step(const int16_t in_q12[HEVO_N_SENSORS], int16_t out_q12[3])
             step_ctrnn(n, in_q12);
             child = RD16(LINKS[NODE(n, F_CHILD) + choice]);
             if (choice != ist[slot]) {
-                reset_subtree(child);
+                reset_subtree(child, NODE(n, F_KEEP));
                 ist[slot] = choice;
             }
             n = child;

@@ -97,6 +97,9 @@ class NodeConfig(_Strict):
     # incremental evolution (tree files only): every run's initial population is this node's selected genome
     # and mutants of it, instead of random genomes; it must be an evolved node of the same network shape
     start_from: str | None = None
+    # an arbitrator resets the child it newly chooses (docs/tree.md): its hidden states, and with
+    # `reset_outputs` its output accumulators too (hevo 0.1), which JBotEvolver's networks keep (the default)
+    reset_outputs: bool = False
     ctrnn: CTRNNOptions = Field(default_factory=CTRNNOptions)
     sensors: SensorTables = Field(default_factory=SensorTables)
     evolution: Evolution = Field(default_factory=Evolution)
@@ -144,6 +147,8 @@ class NodeConfig(_Strict):
                 raise ValueError("children: a child is listed twice")
         elif self.children:
             raise ValueError("children: only an evolved-arbitrator has children")
+        elif self.reset_outputs:
+            raise ValueError("reset_outputs: only an evolved-arbitrator resets children")
         if self.fitness == "derived":
             if self.kind != "evolved-arbitrator":
                 raise ValueError("fitness: derived fitness rewards an arbitrator's choices; this node has none")
@@ -220,6 +225,8 @@ class NodeConfig(_Strict):
         d.pop("posteval")
         if d["start_from"] is None:
             d.pop("start_from")  # keeps the digests of results evolved before incremental evolution existed
+        if d["reset_outputs"] or self.kind != "evolved-arbitrator":
+            d.pop("reset_outputs")  # keeps the digests of results evolved before the option existed
         return hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:16]
 
 

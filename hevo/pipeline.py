@@ -161,7 +161,10 @@ class Resolver:
                 raise ConfigError(f"{self.tree.path}: node {name!r} has no current result; run `hevo evolve` first")
             params = np.array(r["genome"], dtype=np.float64)
         kind = KIND_ARBITRATOR if spec.kind == "evolved-arbitrator" else KIND_PRIMITIVE
-        node = Node(name, kind, spec.input_ids, spec.hidden, children=kids, params=params, n_out=len(spec.outputs))
+        node = Node(
+            name, kind, spec.input_ids, spec.hidden, children=kids, params=params, n_out=len(spec.outputs),
+            keep_outputs=kind == KIND_ARBITRATOR and not spec.reset_outputs,
+        )  # fmt: skip
         if params is not None and len(params) != node.param_length():
             raise ConfigError(
                 f"{result_path(self.tree, name)}: genome of {len(params)} genes, but the node's "

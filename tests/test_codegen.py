@@ -42,7 +42,8 @@ def example_programs():
 
 def synthetic(rng, extreme=False):
     """A depth-2 tree with every kind of node: evolved primitives (one with the clean output), a locking
-    script, a linear reflex, an offline behaviour and two arbitrators."""
+    script, a linear reflex, an offline behaviour and two arbitrators, the root keeping a newly chosen child's
+    output accumulators (JBotEvolver's reset), the inner one zeroing them."""
 
     def genes(a, b, c):
         n = Layout(a, b, c).genome_length
@@ -54,7 +55,7 @@ def synthetic(rng, extreme=False):
         Turn(behaviour="turn-left").node("tl"),
         PushButton().node("push"),
     ])  # fmt: skip
-    root = Node("root", KIND_ARBITRATOR, list(range(17)), 6, params=genes(17, 6, 3), children=[
+    root = Node("root", KIND_ARBITRATOR, list(range(17)), 6, params=genes(17, 6, 3), keep_outputs=True, children=[
         inner, FollowWall().node("fw"), Node("cleaner", KIND_PRIMITIVE, list(range(12)), 3, n_out=3,
                                              params=genes(12, 3, 3)),
     ])  # fmt: skip

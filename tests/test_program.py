@@ -106,6 +106,35 @@ def test_a_newly_chosen_child_is_reset():
     assert wheels[3][0][0] > wheels[1][0][0]  # while active it integrates
 
 
+def test_a_newly_chosen_child_keeps_its_output_accumulators_by_default():
+    """JBotEvolver's CTRNNMultilayer.reset() zeroes the hidden states only, and under jbot_compat its outputs
+    accumulate (o(t) = sigma(o(t-1) + ...)): a re-chosen primitive goes on from the outputs it left with.  The
+    tree's default (`reset_outputs: false`); test_a_newly_chosen_child_is_reset is `reset_outputs: true`."""
+    arb = arbitrator([constant("idle", 0.5), integrator()])
+    arb.keep_outputs = True
+    prog = compile_program(arb)
+    ctrl = Controller(prog, jbot_compat=True)
+    row = prog.names.index("arb/prim")
+    f = prog.nodes[row, K_FSTATE]
+    outs, hidden = [], []
+    for v in [1, 1, 1, 1, 0, 0, 1, 1]:
+        sv = np.zeros(7)
+        sv[LIGHT] = v
+        ctrl.step(sv)
+        hidden.append(ctrl.fs[f + 1])  # the primitive's y (rate, y, z, o)
+        outs.append(ctrl.fs[f + 3 : f + 5].copy())
+    left = outs[5]  # deactivated at step 5: the state it was left in (not stepped at 5 and 6)
+    # re-chosen at step 7: its hidden state started from 0 again, its outputs from where they were
+    fresh = Controller(compile_program(integrator()), jbot_compat=True)
+    fresh.step(np.eye(7)[LIGHT])
+    assert hidden[7] == pytest.approx(fresh.fs[1], abs=0)
+    z = fresh.fs[2]
+    g = integrator().params
+    want = 1 / (1 + np.exp(-(left + g[6:8] + g[4:6] * z)))
+    assert outs[7] == pytest.approx(want, rel=1e-12)
+    assert not np.allclose(outs[7], fresh.fs[3:5])  # not the outputs of a reset from zero
+
+
 def test_locking_holds_control_until_the_script_ends_and_a_new_choice_restarts_it():
     prog = compile_program(arbitrator([constant("fw", 0.9), script(4)]))
     ctrl = Controller(prog, jbot_compat=False)

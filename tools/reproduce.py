@@ -154,11 +154,17 @@ def budget(tree: Tree) -> float:
 
 
 def deviations(tree: Tree) -> dict[str, dict[str, object]]:
-    """Per evolved node, the task options it sets against the paper's rule (Options.faithful)."""
+    """Per evolved node, the task options it sets against the paper's rule (Options.faithful), and
+    `reset_outputs` where an arbitrator zeroes a chosen child's outputs, which JBotEvolver kept."""
     out = {}
     for name in tree.order():
         spec = tree.nodes[name]
-        if isinstance(spec, NodeConfig) and (dev := spec.make_task().opts.deviations()):
+        if not isinstance(spec, NodeConfig):
+            continue
+        dev = spec.make_task().opts.deviations()
+        if spec.reset_outputs:
+            dev["reset_outputs"] = True
+        if dev:
             out[name] = {k: str(v).lower() if isinstance(v, bool) else v for k, v in dev.items()}
     return out
 

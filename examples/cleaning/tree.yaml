@@ -17,6 +17,7 @@ defaults:
 nodes:
   main:
     kind: evolved-arbitrator
+    reset_outputs: true  # evolved when a chosen child's outputs were zeroed: a deviation
     task: two-rooms
     task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, dust_0, dust_1, dust_2, dust_3, dust_4, dust_5,
@@ -34,6 +35,7 @@ nodes:
     evolution: {generations: 60}
   change-room:
     kind: evolved-arbitrator
+    reset_outputs: true  # evolved when a chosen child's outputs were zeroed: a deviation
     task: change-room
     task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, button_left, button_right]
@@ -42,6 +44,7 @@ nodes:
     evolution: {generations: 40}
   open-door:
     kind: evolved-arbitrator
+    reset_outputs: true  # evolved when a chosen child's outputs were zeroed: a deviation
     task: open-door
     task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, button_left, button_right]

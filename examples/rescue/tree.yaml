@@ -24,6 +24,7 @@ defaults:
 nodes:
   rescue:
     kind: evolved-arbitrator
+    reset_outputs: true  # evolved when a chosen child's outputs were zeroed: a deviation
     task: rescue
     task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right, near_robot]
@@ -41,6 +42,7 @@ nodes:
     evolution: {generations: 60}
   solve-maze:
     kind: evolved-arbitrator
+    reset_outputs: true  # evolved when a chosen child's outputs were zeroed: a deviation
     task: solve-maze
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
     children: [follow-wall, turn-left, turn-right]
@@ -48,6 +50,7 @@ nodes:
     posteval: {samples: 100}
   solve-maze-rescue:
     kind: evolved-arbitrator
+    reset_outputs: true  # evolved when a chosen child's outputs were zeroed: a deviation
     task: rescue-maze
     task_options: {end_on_collision: false}  # evolved before collisions ended samples: a deviation
     start_from: solve-maze
@@ -57,6 +60,7 @@ nodes:
     posteval: {samples: 100}
   return-to-room:
     kind: evolved-arbitrator
+    reset_outputs: true  # evolved when a chosen child's outputs were zeroed: a deviation
     task: return-to-room
     # evolved before collisions ended samples and with a uniform start heading (JBotEvolver's faces the dead end):
     # deviations

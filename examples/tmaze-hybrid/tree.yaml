@@ -20,6 +20,7 @@ defaults:
 nodes:
   solve-maze:
     kind: evolved-arbitrator
+    reset_outputs: true  # evolved when a chosen child's outputs were zeroed: a deviation
     task: solve-maze
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right]
     hidden: 10

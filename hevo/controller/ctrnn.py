@@ -62,16 +62,20 @@ def sigmoid(x: float) -> float:
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def ctrnn_reset(genome, a, b, c, rate, y, z, o):
-    """State to zero; `rate` = 0.2/tau per hidden neuron; `z` = sigma(y + b_h) of the current state."""
+def ctrnn_reset(genome, a, b, c, rate, y, z, o, keep_outputs):
+    """State to zero; `rate` = 0.2/tau per hidden neuron; `z` = sigma(y + b_h) of the current state.
+
+    `keep_outputs`: the output accumulators keep their values, as JBotEvolver's CTRNNMultilayer.reset() zeroes
+    only the hidden states (a re-selected child under jbot_compat; a sample always starts from zero)."""
     hb = a * b + b * b
     for i in range(b):
         tau = 10.0 ** (-1.0 + 2.5 * (genome[hb + b + i] + 10.0) / 20.0)
         rate[i] = EULER_STEP / tau
         y[i] = 0.0
         z[i] = sigmoid(genome[hb + i])
-    for k in range(c):
-        o[k] = 0.0
+    if not keep_outputs:
+        for k in range(c):
+            o[k] = 0.0
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
@@ -120,7 +124,7 @@ class CTRNN:
 
     def reset(self) -> None:
         lo = self.layout
-        ctrnn_reset(self.genome, lo.inputs, lo.hidden, lo.outputs, self.rate, self.y, self.z, self.o)
+        ctrnn_reset(self.genome, lo.inputs, lo.hidden, lo.outputs, self.rate, self.y, self.z, self.o, False)
 
     def step(self, inputs: np.ndarray) -> np.ndarray:
         lo = self.layout

@@ -37,6 +37,7 @@ from hevo.controller.program import (
     K_END,
     K_IN,
     K_ISTATE,
+    K_KEEP,
     K_KIND,
     K_LOCKING,
     K_NHID,
@@ -66,8 +67,9 @@ INT32_MAX = 2**31 - 1
 STEPS_PER_COMMAND = round(2 * epuck.TOP_SPEED_M_S / epuck.STEP_M / ONE * 65536)
 
 # columns of the fixed-point node table
-(F_KIND, F_NIN, F_NHID, F_NOUT, F_IN, F_CHILD, F_PARAM, F_HOFF, F_OOFF, F_ISTATE, F_END, F_PP, F_LOCKING) = range(13)
-FCOLS = 13
+(F_KIND, F_NIN, F_NHID, F_NOUT, F_IN, F_CHILD, F_PARAM, F_HOFF, F_OOFF, F_ISTATE, F_END, F_PP) = range(12)
+F_LOCKING, F_KEEP = 12, 13  # a locking behaviour; an arbitrator keeping a chosen child's outputs
+FCOLS = 14
 
 
 class QuantisationError(ValueError):
@@ -114,8 +116,8 @@ def quantise(prog: Program) -> FixedProgram:
     for r in range(n):
         row = prog.nodes[r]
         kind, a, b, c = row[K_KIND], row[K_NIN], row[K_NHID], row[K_NOUT]
-        nodes[r, [F_KIND, F_NIN, F_NHID, F_NOUT, F_IN, F_CHILD, F_ISTATE, F_END, F_PP, F_LOCKING]] = [
-            kind, a, b, c, row[K_IN], row[K_CHILD], row[K_ISTATE], row[K_END], row[K_PP], row[K_LOCKING]
+        nodes[r, [F_KIND, F_NIN, F_NHID, F_NOUT, F_IN, F_CHILD, F_ISTATE, F_END, F_PP, F_LOCKING, F_KEEP]] = [
+            kind, a, b, c, row[K_IN], row[K_CHILD], row[K_ISTATE], row[K_END], row[K_PP], row[K_LOCKING], row[K_KEEP]
         ]  # fmt: skip
         nodes[r, F_PARAM] = len(params)
         p0 = row[K_PARAM]

@@ -17,6 +17,7 @@ from hevo.controller.fixed import (
     F_HOFF,
     F_IN,
     F_ISTATE,
+    F_KEEP,
     F_KIND,
     F_LOCKING,
     F_NHID,
@@ -70,7 +71,7 @@ def _sigma(lut, u):
 
 
 @nb.njit(**_OPTS)
-def _reset_node(nodes, prm, lut, n, y, z, o, u, ist):
+def _reset_node(nodes, prm, lut, n, y, z, o, u, ist, keep_outputs):
     if nodes[n, F_KIND] == KIND_PREPROGRAMMED:
         ist[nodes[n, F_ISTATE]] = 0
         ist[nodes[n, F_ISTATE] + 1] = 0
@@ -80,22 +81,23 @@ def _reset_node(nodes, prm, lut, n, y, z, o, u, ist):
     for i in range(b):
         y[h0 + i] = 0
         z[h0 + i] = _sigma(lut, prm[p0 + a * b + b * b + i] << (Q_X - Q_W))
-    for k in range(c):
-        o[o0 + k] = 0
-        u[o0 + k] = 0
+    if not keep_outputs:  # the float walk's rule (hevo/controller/ctrnn.py ctrnn_reset)
+        for k in range(c):
+            o[o0 + k] = 0
+            u[o0 + k] = 0
     if nodes[n, F_KIND] == KIND_ARBITRATOR:
         ist[nodes[n, F_ISTATE]] = -1
 
 
 @nb.njit(**_OPTS)
-def _reset_subtree(nodes, prm, lut, n, y, z, o, u, ist):
+def _reset_subtree(nodes, prm, lut, n, y, z, o, u, ist, keep_outputs):
     for m in range(n, nodes[n, F_END]):
-        _reset_node(nodes, prm, lut, m, y, z, o, u, ist)
+        _reset_node(nodes, prm, lut, m, y, z, o, u, ist, keep_outputs)
 
 
 @nb.njit(**_OPTS)
 def fixed_reset(nodes, prm, lut, y, z, o, u, ist):
-    _reset_subtree(nodes, prm, lut, 0, y, z, o, u, ist)
+    _reset_subtree(nodes, prm, lut, 0, y, z, o, u, ist, False)
     ist[0] = -1
 
 
@@ -146,7 +148,7 @@ def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, u, ist, ny, out, jbot)
             _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, u, ny, jbot)
             child = links[nodes[n, F_CHILD] + choice]
             if choice != ist[slot]:
-                _reset_subtree(nodes, prm, lut, child, y, z, o, u, ist)
+                _reset_subtree(nodes, prm, lut, child, y, z, o, u, ist, nodes[n, F_KEEP] != 0)
                 ist[slot] = choice
             n = child
         elif kind == KIND_PREPROGRAMMED:

@@ -42,8 +42,8 @@ KIND_PRIMITIVE, KIND_ARBITRATOR, KIND_PREPROGRAMMED = 0, 1, 2
 # cycle; the simulator applies its end result and advances the clock, the robot calls a hardware hook)
 PP_NONE, PP_LINEAR, PP_SCRIPT, PP_OFFLINE = 0, 1, 2, 3
 # columns of `nodes`
-K_KIND, K_NIN, K_NHID, K_NOUT, K_IN, K_CHILD, K_PARAM, K_FSTATE, K_ISTATE, K_END, K_PP, K_LOCKING = range(12)
-NCOL = 12
+K_KIND, K_NIN, K_NHID, K_NOUT, K_IN, K_CHILD, K_PARAM, K_FSTATE, K_ISTATE, K_END, K_PP, K_LOCKING, K_KEEP = range(13)
+NCOL = 13
 
 
 @dataclass
@@ -59,6 +59,7 @@ class Node:
     pp: int = PP_NONE
     locking: bool = False
     n_out: int = 2  # a primitive's outputs: the two wheels, and optionally the clean actuator
+    keep_outputs: bool = False  # an arbitrator's reset of a newly chosen child keeps its output accumulators
 
     @property
     def n_outputs(self) -> int:
@@ -148,6 +149,7 @@ def compile_program(root: Node) -> Program:
             params.append(p)
         counters["p"] += length
         r[K_PP], r[K_LOCKING] = node.pp, int(node.locking)
+        r[K_KEEP] = int(node.keep_outputs and node.kind == KIND_ARBITRATOR)
         if node.kind != KIND_PREPROGRAMMED:
             r[K_FSTATE] = counters["f"]
             counters["f"] += 3 * node.hidden + node.n_outputs
@@ -224,7 +226,7 @@ def script_tick(params, p0, ist, s, n, locking):
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def _reset_node(nodes, params, n, fs, ist):
+def _reset_node(nodes, params, n, fs, ist, keep_outputs):
     k = nodes[n, K_KIND]
     if k == KIND_PREPROGRAMMED:
         s = nodes[n, K_ISTATE]
@@ -236,22 +238,31 @@ def _reset_node(nodes, params, n, fs, ist):
     g = params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
     f = nodes[n, K_FSTATE]
     ctrnn_reset(
-        g, a, b, c, fs[f : f + b], fs[f + b : f + 2 * b], fs[f + 2 * b : f + 3 * b], fs[f + 3 * b : f + 3 * b + c]
+        g,
+        a,
+        b,
+        c,
+        fs[f : f + b],
+        fs[f + b : f + 2 * b],
+        fs[f + 2 * b : f + 3 * b],
+        fs[f + 3 * b : f + 3 * b + c],
+        keep_outputs,
     )
     if k == KIND_ARBITRATOR:
         ist[nodes[n, K_ISTATE]] = -1
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def reset_subtree(nodes, params, n, fs, ist):
+def reset_subtree(nodes, params, n, fs, ist, keep_outputs):
+    """Node `n` and every node below it to their start state (`keep_outputs`: see ctrnn_reset)."""
     for m in range(n, nodes[n, K_END]):
-        _reset_node(nodes, params, m, fs, ist)
+        _reset_node(nodes, params, m, fs, ist, keep_outputs)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
 def program_reset(nodes, params, fs, ist):
     """Start of a sample: every node reset, nothing locked."""
-    reset_subtree(nodes, params, 0, fs, ist)
+    reset_subtree(nodes, params, 0, fs, ist, False)
     ist[0] = -1
 
 
@@ -312,7 +323,7 @@ def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
             _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot)
             child = links[nodes[n, K_CHILD] + choice]
             if choice != ist[slot]:
-                reset_subtree(nodes, params, child, fs, ist)
+                reset_subtree(nodes, params, child, fs, ist, nodes[n, K_KEEP] != 0)
                 ist[slot] = choice
             n = child
         elif k == KIND_PRIMITIVE:
