@@ -344,6 +344,7 @@ class ReturnToRoomOpts(RescueOpts):
     # (TMazeEnvironment `inverse`) and as the robot meets its teammate in the whole rescue; out: facing out of
     # the arm; both: either, at random; any: a uniform heading (examples/rescue's)
     start_heading: Literal["out", "in", "both", "any"] = "in"
+    faithful: ClassVar[tuple[str, ...]] = (*Options.faithful, "start_heading")
 
 
 class ReturnToRoom(_RescueArena):
