@@ -6,7 +6,8 @@
  * equivalence harness checks it bit for bit on host, AVR and Cortex-M4): an arbitrator steps its CTRNN, then
  * hands control to the child whose output pre-activation u was highest at the previous cycle (the first
  * maximum); a newly chosen child is reset with its subtree (its output accumulators keep their values where
- * the arbitrator's F_KEEP says so, as JBotEvolver's networks did); a locking behaviour holds control until its script ends.  Every product is widened before it is formed (16-bit int on the e-puck1), right shifts round and are
+ * the arbitrator's F_KEEP says so, as JBotEvolver's networks did); a locking behaviour holds its parent's choice
+ * until its script ends.  Every product is widened before it is formed (16-bit int on the e-puck1), right shifts round and are
  * arithmetic, as gcc, avr-gcc and XC16 make them.  No malloc, no float, no libc.
  *
  * The includer defines, before including it:
@@ -224,12 +225,12 @@ static void step_preprogrammed(int16_t n, const int16_t *in, int16_t *out)
 uint8_t hevo_step(const int16_t in_q12[HEVO_N_SENSORS], int16_t out_q12[3])
 {
     int16_t n = 0;
-    int16_t locked = ist[0] >= 0;
     for (;;) {
         int16_t kind = NODE(n, F_KIND);
         if (kind == KIND_ARBITRATOR) {
             int16_t c = NODE(n, F_NOUT), o0 = NODE(n, F_OOFF), slot = NODE(n, F_ISTATE), choice = 0, i, child;
-            if (locked) {
+            /* held only while its own current child is the behaviour holding the lock (JBotEvolver's rule) */
+            if (ist[0] >= 0 && ist[slot] >= 0 && RD16(LINKS[NODE(n, F_CHILD) + ist[slot]]) == ist[0]) {
                 choice = ist[slot];
             } else {
                 int32_t best = u[o0];
@@ -245,6 +246,7 @@ uint8_t hevo_step(const int16_t in_q12[HEVO_N_SENSORS], int16_t out_q12[3])
             if (choice != ist[slot]) {
                 reset_subtree(child, NODE(n, F_KEEP));
                 ist[slot] = choice;
+                ist[0] = -1; /* a lock held below the child left is abandoned with it */
             }
             n = child;
         } else if (kind == KIND_PREPROGRAMMED) {

@@ -152,14 +152,22 @@ def test_locking_holds_control_until_the_script_ends_and_a_new_choice_restarts_i
     assert locked[7:12] == [True, True, True, False, True]
 
 
-def test_depth_two_resets_the_inner_arbitrator_and_a_deep_lock_holds_every_level():
+def test_depth_two_resets_the_inner_arbitrator_and_a_lock_holds_only_its_parent():
     inner = arbitrator([constant("a", 0.6), script(3, "turn")], name="inner")
     root = arbitrator([constant("fw", 0.9), inner], name="root")
     ctrl = Controller(compile_program(root), jbot_compat=False)
-    got = drive(ctrl, [1, 1, 1, 0, 0, 0, 0, 0, 1, 1])
+    got, locked = [], []
+    for v in [1, 1, 1, 0, 0, 0, 0, 0, 1, 1]:
+        sv = np.zeros(7)
+        sv[LIGHT] = v
+        got.append(ctrl.step(sv)[1])
+        locked.append(ctrl.locked)
     # step 1: root picks inner (input 1 at step 0); inner was reset -> its first choice is child 0 ("a");
-    # step 2: inner follows input 1 -> turn, locking for 3 steps although the root sees 0 from step 3 on
-    assert got[:6] == ["root/fw", "root/inner/a", "root/inner/turn", "root/inner/turn", "root/inner/turn", "root/fw"]
+    # step 2: inner follows input 1 -> turn, which locks the inner arbitrator's choice (step 3: input 0 at 2
+    # would not have kept it); step 4: the root, not held (JBotEvolver asks only its own child), sees the 0 of
+    # step 3 and goes back to fw, abandoning the turn and its lock
+    assert got[:6] == ["root/fw", "root/inner/a", "root/inner/turn", "root/inner/turn", "root/fw", "root/fw"]
+    assert locked[:6] == [False, False, True, True, False, False]
     # chosen again later, the inner arbitrator starts over at its first child
     assert got[8:] == ["root/fw", "root/inner/a"]
 

@@ -43,6 +43,7 @@ from hevo.controller.program import (
     PP_LINEAR,
     PP_OFFLINE,
     choose_child,
+    holds_lock,
     script_tick,
 )
 
@@ -136,7 +137,6 @@ def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, u, ist, ny, out, jbot)
     An arbitrator chooses by its outputs' pre-activations `u`, not by the Q12 outputs `o`: sigma is monotone, so
     that is the float tree's order, which the Q12 table loses where it saturates (every u above 7.9 reads 4095,
     and the first would win the tie)."""
-    locked = ist[0] >= 0
     n = 0
     while True:
         kind = nodes[n, F_KIND]
@@ -144,12 +144,14 @@ def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, u, ist, ny, out, jbot)
             c = nodes[n, F_NOUT]
             o0 = nodes[n, F_OOFF]
             slot = nodes[n, F_ISTATE]
+            locked = holds_lock(ist, links, nodes[n, F_CHILD], ist[slot])
             choice = choose_child(u, o0, c, locked, ist[slot])
             _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, u, ny, jbot)
             child = links[nodes[n, F_CHILD] + choice]
             if choice != ist[slot]:
                 _reset_subtree(nodes, prm, lut, child, y, z, o, u, ist, nodes[n, F_KEEP] != 0)
                 ist[slot] = choice
+                ist[0] = -1
             n = child
         elif kind == KIND_PREPROGRAMMED:
             p0 = nodes[n, F_PARAM]

@@ -190,10 +190,19 @@ def compile_program(root: Node) -> Program:
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def holds_lock(ist, links, child0, held):
+    """Whether the arbitrator's current child (`held`-th of the children listed at `links[child0:]`) is a
+    preprogrammed behaviour holding the lock (`ist[0]`: its row).  Only that arbitrator is held, as
+    JBotEvolver's BehaviorController asks only its own current child `isLocked()`: one higher up may still
+    switch away, abandoning the behaviour."""
+    return ist[0] >= 0 and held >= 0 and links[child0 + held] == ist[0]
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def choose_child(outputs, o0, c, locked, held):
-    """The child an arbitrator hands control to: the one it holds while a preprogrammed behaviour has locked
-    control, else the first maximum of its previous-step outputs `outputs[o0:o0 + c]` (float outputs, or the
-    fixed-point pre-activations, which keep their order)."""
+    """The child an arbitrator hands control to: the one it holds while its current child, a preprogrammed
+    behaviour, has locked control, else the first maximum of its previous-step outputs `outputs[o0:o0 + c]`
+    (float outputs, or the fixed-point pre-activations, which keep their order)."""
     if locked:
         return held
     choice = 0
@@ -311,7 +320,6 @@ def _step_preprogrammed(nodes, links, params, n, ist, sv, wheels):
 def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
     """One control cycle from sensor vector `sv`: writes the wheel commands, returns the row of the primitive
     that produced them (the active leaf)."""
-    locked = ist[0] >= 0
     n = 0
     while True:
         k = nodes[n, K_KIND]
@@ -319,12 +327,14 @@ def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
             c = nodes[n, K_NOUT]
             b = nodes[n, K_NHID]
             slot = nodes[n, K_ISTATE]
+            locked = holds_lock(ist, links, nodes[n, K_CHILD], ist[slot])
             choice = choose_child(fs, nodes[n, K_FSTATE] + 3 * b, c, locked, ist[slot])
             _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot)
             child = links[nodes[n, K_CHILD] + choice]
             if choice != ist[slot]:
                 reset_subtree(nodes, params, child, fs, ist, nodes[n, K_KEEP] != 0)
                 ist[slot] = choice
+                ist[0] = -1  # a lock held below the child left is abandoned with it
             n = child
         elif k == KIND_PRIMITIVE:
             _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot)
