@@ -259,21 +259,48 @@ def test_traces_recorded_from_simulated_episodes_are_bit_exact(tmp_path, case, t
 @pytest.mark.parametrize("table", ["nodes", "links", "params", "rates", "lut"])
 def test_one_more_on_any_table_entry_is_caught_by_the_harness(tmp_path, table):
     """Mutation test of the equivalence check: C generated from a table with one entry off by one (anywhere:
-    an unused column, a flat end of the sigmoid table) hashes differently from the reference of the true table."""
+    an unused column, a flat end of the sigmoid table) hashes differently from the reference of the true table,
+    or, where the entry sends an index out of its array, the generator refuses the table."""
     need("host")
     fp = quantise(synthetic(np.random.default_rng(1)))
     ref = reference_run(fp, 1, 1000)
     arr = getattr(fp, table)
     rng = np.random.default_rng(len(table))
+    built = 0
     for k, flat in enumerate(rng.integers(0, arr.size, 4)):
         mutated = dataclasses.replace(fp, **{table: arr.copy()})
         getattr(mutated, table).flat[flat] += 1
         d = tmp_path / f"m{k}"
-        generate(mutated, "mutant", d)
+        try:
+            generate(mutated, "mutant", d)
+        except QuantisationError as e:
+            assert table == "nodes" and "out of range" in str(e)
+            continue
         run = build_and_run("host", d, "hevo_mutant", d / "w", 1, 1000)
         assert run.hash != ref.hash, f"{table} entry {flat} + 1 went unnoticed"
+        built += 1
+    assert built >= 2
     generate(fp, "same", tmp_path / "same")  # and the true table matches
     assert build_and_run("host", tmp_path / "same", "hevo_same", tmp_path / "sw", 1, 1000).hash == ref.hash
+
+
+def test_a_node_table_sending_an_index_out_of_its_array_is_refused_before_any_step():
+    """The compiled walkers do not check bounds: every +1 on the node table is either refused by check_tables
+    or steps within its arrays (a miss here shows as a corrupted heap, not a failed assertion)."""
+    fp = quantise(synthetic(np.random.default_rng(1)))
+    refused = 0
+    for flat in range(fp.nodes.size):
+        bad = dataclasses.replace(fp, nodes=fp.nodes.copy())
+        bad.nodes.flat[flat] += 1
+        try:
+            st = new_state(bad)
+        except QuantisationError as e:
+            assert "out of range" in str(e)
+            refused += 1
+            continue
+        for _ in range(50):
+            reference_step(bad, st, [ONE // 2] * 17)
+    assert 0 < refused < fp.nodes.size
 
 
 RATE_TIMES_CHECK = r"""

@@ -45,7 +45,9 @@ from hevo.controller.program import (
     K_NOUT,
     K_PARAM,
     K_PP,
+    KIND_ARBITRATOR,
     KIND_PREPROGRAMMED,
+    KIND_PRIMITIVE,
     PP_LINEAR,
     PP_OFFLINE,
     PP_SCRIPT,
@@ -101,6 +103,31 @@ class FixedProgram:
     def check_ranges(self) -> None:
         if self.params.size and (self.params.min() < -32768 or self.params.max() > 32767):
             raise QuantisationError("a parameter does not fit int16")
+
+    def check_tables(self) -> None:
+        """Every index the walkers take from the node table lies in its array: the compiled walkers do not check
+        bounds, so a damaged table would write outside the state (hevo/controller/fixed_nb.py)."""
+        n, nl = len(self.nodes), len(self.links)
+        for r, row in enumerate(self.nodes.tolist()):
+            kind, a, b, c = row[F_KIND], row[F_NIN], row[F_NHID], row[F_NOUT]
+            slots = {KIND_PREPROGRAMMED: 2, KIND_ARBITRATOR: 1}.get(kind, 0)
+            spans = [(row[F_IN], a, nl, "inputs"), (row[F_ISTATE], slots, self.n_istate, "integer state")]
+            if kind != KIND_PREPROGRAMMED:
+                genes = (a + 1) * b + b * b + (b + 1) * c
+                spans += [(row[F_HOFF], b, self.n_hidden, "hidden state"), (row[F_OOFF], c, self.n_out, "outputs"),
+                          (row[F_PARAM], genes, len(self.params), "parameters")]  # fmt: skip
+            if kind == KIND_ARBITRATOR:
+                spans.append((row[F_CHILD], c, nl, "children"))
+            bad = [what for start, size, limit, what in spans if min(start, size) < 0 or start + size > limit]
+            if not r < row[F_END] <= n or kind not in (KIND_PRIMITIVE, KIND_ARBITRATOR, KIND_PREPROGRAMMED):
+                bad.append("kind or subtree end")
+            elif kind == KIND_ARBITRATOR and not bad:
+                kids = self.links[row[F_CHILD] : row[F_CHILD] + c]
+                if (kids <= r).any() or (kids >= row[F_END]).any():
+                    bad.append("children")
+            if bad:
+                raise QuantisationError(f"node table row {r} ({self.names[r] if r < len(self.names) else '?'}): "
+                                        f"{', '.join(bad)} out of range")  # fmt: skip
 
 
 def quantise(prog: Program) -> FixedProgram:
@@ -199,6 +226,7 @@ class FixedState:
 def new_state(fp: FixedProgram) -> FixedState:
     from hevo.controller.fixed_nb import arrays, fixed_reset
 
+    fp.check_tables()
     nodes, links, prm, rates, lut = tables = arrays(fp)
     st = FixedState(
         tables=tables,
