@@ -122,7 +122,7 @@ def test_rescue_arena_layout():
     assert batch.n_phases.tolist() == [3] * 4 and batch.phase_on_near.tolist() == [1] * 4
     s = 0.3
     for k in range(4):
-        cs = batch.region_geom[k, 2]
+        cs = batch.cell[k]
         assert cs == pytest.approx(s, abs=0.011)
         room = (batch.start[k, 0], batch.start[k, 1])
         start_cell = (0.0, -5 * cs)
@@ -153,7 +153,7 @@ def test_rescue_wrong_cells_are_the_other_arm_ends(rules):
         batch = T(T.Opts(rules=rules)).samples([keyed(5, 0, k) for k in range(4)], [0, 1, 2, 3])
         phases = {"rescue": (1, 2), "return-to-room": (0,), "rescue-maze": (0,)}[name]
         for k in range(4):
-            cs = batch.region_geom[k, 2]
+            cs = batch.cell[k]
             x_arm = 3 * cs if k < 2 else -3 * cs  # paths 0, 1 end in the right arms, 2, 3 in the left ones
             y_end, y_other = (1 * cs, -3 * cs) if k % 2 == 0 else (-3 * cs, 1 * cs)
             first_of_other = (x_arm, -2 * cs if y_other < 0 else 0.0)  # the wrong arm's cell next to its junction
@@ -166,6 +166,26 @@ def test_rescue_wrong_cells_are_the_other_arm_ends(rules):
                 assert region(batch, k, layer, x_arm, y_end) != REGION_WRONG
 
 
+@pytest.mark.parametrize("rules", ["jbotevolver", "hevo-0.1"])
+def test_goal_and_forbidden_squares_are_the_middle_of_their_cells(rules):
+    """JBotEvolver counts the robot in a goal or forbidden square when its bounding box meets the middle half of
+    the cell: centre within 3/8 of a cell of the cell's centre (11.25 cm), not anywhere in the cell."""
+    T = TASKS["solve-maze"]
+    batch = T(T.Opts(rules=rules)).samples([keyed(6, 0, k) for k in range(4)], [0, 1, 2, 3])
+    for k in range(4):
+        cs = batch.cell[k]
+        goal = batch.goal[k]
+        other = (goal[0], -0.9 if goal[1] > 0 else 0.3)  # the arm across the same junction: forbidden
+        other = (other[0] / 0.3 * cs, other[1] / 0.3 * cs)
+        for centre, label in ((goal, REGION_GOAL), (other, REGION_WRONG)):
+            away = 1 if centre[1] > -0.3 * cs / 0.3 else -1  # from the junction towards the dead end
+            deep = (centre[0], centre[1] - away * 0.36 * cs)  # 3/8 is 0.375 of a cell
+            shallow = (centre[0], centre[1] - away * 0.40 * cs)
+            assert region(batch, k, 0, *centre) == label
+            assert region(batch, k, 0, *deep) == label
+            assert region(batch, k, 0, *shallow) == (REGION_NEUTRAL if rules == "jbotevolver" else label)
+
+
 def test_return_to_room_starts_at_an_arm_end_with_the_teammate():
     task = TASKS["return-to-room"]()
     batch = task.samples([keyed(4, 1, k) for k in range(4)], [0, 1, 2, 3])
@@ -173,7 +193,7 @@ def test_return_to_room_starts_at_an_arm_end_with_the_teammate():
     for k in range(4):
         assert np.allclose(batch.teammate[k], batch.start[k, :2])
         # arm ends are 3 cells from the centre line, one cell above or below the crossing corridor
-        assert abs(abs(batch.start[k, 0]) - 3 * batch.region_geom[k, 2]) <= 0.05 + 1e-9
+        assert abs(abs(batch.start[k, 0]) - 3 * batch.cell[k]) <= 0.05 + 1e-9
         assert -np.pi <= batch.start[k, 2] <= np.pi
         assert batch.light_start[k + 1] == batch.light_start[k]  # no lights on the way back
 
@@ -201,7 +221,7 @@ def test_rescue_maze_starts_past_the_door_facing_the_maze_and_ends_at_the_lit_ar
     full = TASKS["rescue"]().samples([keyed(4, 3, k) for k in range(40)], [k % 4 for k in range(40)])
     assert task.n_configs == 4 and batch.n_phases.tolist() == [1] * 40 and (batch.phase_on_near == -1).all()
     for k in range(40):
-        cs = batch.region_geom[k, 2]
+        cs = batch.cell[k]
         door_y = (-5 - 0.5) * cs  # the start corridor's bottom edge, where the room's exit is
         assert 0.02 - 1e-9 <= batch.start[k, 1] - door_y <= 0.08 + 1e-9
         assert abs(batch.start[k, 0]) <= 0.05 + 1e-9

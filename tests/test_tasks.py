@@ -103,7 +103,7 @@ def _before_turn(batch, base, k, conf):
     turn = first_turn(conf.maze, conf.maze.paths[conf.path])
     if turn is None:  # starts at its turn (or never turns): the file's start
         return None
-    s = batch.region_geom[k, 2]
+    s = batch.cell[k]
     return np.dot(cells[turn] * s - (batch.start[k, :2] - (base.start[k, :2] - cells[0] * s)), d)
 
 
@@ -178,7 +178,7 @@ def test_follow_wall_side_openings_option(side_openings, status):
     # corridor1 has one-cell alcoves on both sides; drive from the corridor straight into the east one at row -4
     t = TASKS["follow-wall"](TASKS["follow-wall"].Opts(mazes=["corridor1"], side_openings=side_openings))
     b = t.samples([keyed(2, 0, 0)], [0])
-    cs = b.region_geom[0, 2]
+    cs = b.cell[0]
     b.start[0] = (0.0, -4 * cs, 0.0)
     out, _ = run_one(constant_genome(0.9, 0.9), b, steps=300, params=replace(QUIET, end_on_collision=True))
     assert out.status[0] == status
@@ -223,4 +223,7 @@ def test_wrong_cells_are_the_other_exits_under_jbotevolvers_rules():
         task = TASKS["solve-maze"](TASKS["solve-maze"].Opts(rules=rules))
         b = task.samples([keyed(0, 1, 0)], [0])
         labels = b.region_labels[b.region_start[0] :]
-        assert int((labels == REGION_WRONG).sum()) - (labels.size - len(m.cells)) == expected
+        k = round(b.cell[0] / b.region_geom[0, 2])  # region cells per maze cell (8: JBotEvolver's middle squares)
+        nx, ny = b.region_shape[0] // k
+        cells = labels.reshape(ny, k, nx, k)[:, k // 2, :, k // 2]  # each maze cell's middle
+        assert int((cells == REGION_WRONG).sum()) - (cells.size - len(m.cells)) == expected

@@ -99,7 +99,7 @@ def report(tree_path: Path, run: int | None) -> None:
     poses = ev.recording.poses
     last = np.maximum(out.steps - 1, 0)
     end_xy = poses[np.arange(batch.size), last, :2]
-    cell = np.rint(end_xy / batch.region_geom[:, 2:3]).astype(int)
+    cell = np.rint(end_xy / batch.cell[:, None]).astype(int)
     fails = Counter(
         (phases[out.phase[e]], ENDINGS[int(out.status[e])], tuple(int(v) for v in cell[e]))
         for e in np.flatnonzero(~solved)
@@ -139,7 +139,7 @@ def report(tree_path: Path, run: int | None) -> None:
             f"  {ph:<8} {names:<18} {quartiles(ok):>22} {quartiles(bad):>22}  {never:5d}  "
             f"{after[True]} / {after[False]}"
         )
-    let_go_report(let_go, out, solved, phases, poses, batch.region_geom[:, 2])
+    let_go_report(let_go, out, solved, phases, poses, batch.cell)
     choices(chosen, starts, out, spec.children, phases)
 
 

@@ -59,7 +59,7 @@ class SampleBatch:
     start: np.ndarray  # (S, 3) x, y, heading
     goal: np.ndarray  # (S, 2) point the fitness measures distance to (phase 0)
     goal_dist: np.ndarray  # (S,) D of the fitness functions
-    region_geom: np.ndarray  # (S, 4) x0, y0, cell width, cell height
+    region_geom: np.ndarray  # (S, 4) x0, y0, width and height of a region cell (a maze cell or a finer one)
     region_shape: np.ndarray  # (S, 2) nx, ny
     region_outside: np.ndarray  # (S,) label outside the map
     region_start: np.ndarray  # (S,) offset of the sample's labels (phase-major, then row-major y, x)
@@ -81,6 +81,7 @@ class SampleBatch:
     ir_offsets: np.ndarray  # (S, 4) per-sensor gain offset
     seeds: np.ndarray  # (S,) uint64 noise seed
     cfg: np.ndarray  # (S,) environment configuration index
+    cell: np.ndarray  # (S,) the sample's maze cell size in m (the region cell's unless the map is finer)
 
     @property
     def size(self) -> int:
@@ -120,6 +121,7 @@ class SampleBuilder:
         ir_offsets: np.ndarray,
         seed: int,
         cfg: int,
+        cell: float | None = None,
     ) -> None:
         row = dict(locals())
         del row["self"]
@@ -200,6 +202,7 @@ class SampleBuilder:
             ir_offsets=np.array([r["ir_offsets"] for r in rows], dtype=np.float64),
             seeds=np.array([r["seed"] for r in rows], dtype=np.uint64),
             cfg=np.array([r["cfg"] for r in rows], dtype=np.int64),
+            cell=np.array([r["region_geom"][2] if r["cell"] is None else r["cell"] for r in rows], dtype=np.float64),
         )
 
 

@@ -78,6 +78,9 @@ class Options(BaseModel):
     # options whose default is the rule the paper and JBotEvolver ran: a node that sets one otherwise deviates
     # from them, and the reproduction report lists it (tools/reproduce.py)
     faithful: ClassVar[tuple[str, ...]] = ("end_on_collision", "rules")
+    # bumped when a rule of `rules: jbotevolver` changes for this task, so its results evolved before are stale:
+    # 2 = goal and forbidden squares in the middle of their cells (hevo.tasks.maze.middle_squares)
+    rules_revision: ClassVar[int] = 1
 
     def deviations(self) -> dict[str, object]:
         """The faithful options this node sets otherwise, with their values."""
@@ -91,6 +94,8 @@ class Options(BaseModel):
                 d.pop(k)
         if d["rules"] == "hevo-0.1":  # the rules of every result evolved before the option existed
             d.pop("rules")
+        elif self.rules_revision > 1:
+            d["rules_revision"] = self.rules_revision
         return d
 
 
@@ -143,6 +148,7 @@ class Task:
 
 class MazeOpts(Options):
     mazes: list[str]
+    rules_revision: ClassVar[int] = 2
 
 
 class MazeTask(Task):
@@ -178,7 +184,7 @@ class MazeTask(Task):
         add_maze_sample(
             b, conf, rng, cfg=cfg, n_ir_rows=n_rows, off_path_is_wrong=self.off_path_is_wrong,
             approach=tuple(approach) if approach is not None else None,
-            wrong_exits_only=self.wrong_exits_only,
+            wrong_exits_only=self.wrong_exits_only, squares=self.opts.rules == "jbotevolver",
         )  # fmt: skip
 
     def fitness(self, out, batch, max_steps):
@@ -298,6 +304,7 @@ class RescueOpts(Options):
     box_side: SizeRange = [0.05, 0.2]
     three_boxes_above: float = 1.1
     teammate_lag: int = Field(8, ge=1, le=18)  # cycles the teammate trails the robot once found
+    rules_revision: ClassVar[int] = 2
 
 
 class _RescueArena(Task):

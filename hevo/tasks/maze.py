@@ -224,6 +224,24 @@ def maze_configs(names: list[str], mirror: bool = False) -> list[MazeConfig]:
 _WALL_AHEAD = {(0, 1): 0, (1, 0): 1, (0, -1): 2, (-1, 0): 3}  # travel direction -> wall index (top, right ...)
 
 
+# JBotEvolver counts the robot in a goal or forbidden square when its bounding box meets the middle half of the
+# cell (TMazeEnvironment.checkIntersection): its centre within s/4 + 3.75 cm of the cell's centre, 3/8 of a
+# 0.3 m cell.  Region maps that need it are drawn in eighths of a cell, the squares' labels on the middle 6 x 6.
+SQUARE_SUB = 8
+
+
+def middle_squares(labels: np.ndarray, cells: list[tuple[int, int]]) -> np.ndarray:
+    """A (ny, nx) cell-region map drawn SQUARE_SUB times finer, where each (row, column) of `cells` keeps its
+    label only in its middle square (3/8 of a cell either side of its centre) and is neutral around it."""
+    k = SQUARE_SUB
+    fine = np.repeat(np.repeat(labels, k, axis=0), k, axis=1)
+    for j, i in cells:
+        lab = labels[j, i]
+        fine[j * k : (j + 1) * k, i * k : (i + 1) * k] = REGION_NEUTRAL
+        fine[j * k + 1 : (j + 1) * k - 1, i * k + 1 : (i + 1) * k - 1] = lab
+    return fine
+
+
 def first_turn(m: Maze, path: tuple[int, ...] | list[int]) -> int | None:
     """Index in `path` of the cell where the path first changes direction (None: it never turns)."""
     d = m.cells[path[1]] - m.cells[path[0]]
@@ -254,12 +272,15 @@ def add_maze_sample(
     off_path_is_wrong: bool,
     approach: tuple[float, float] | None = None,
     wrong_exits_only: bool = False,
+    squares: bool = False,
 ) -> None:
     """Randomise one sample of a maze configuration and append it to the builder.
 
     Wrong cells end the sample: with `off_path_is_wrong` every cell off the sample's path, or with
     `wrong_exits_only` (and `off_path_is_wrong`) only the last cells of the maze's other paths, JBotEvolver's
-    forbidden squares (TMazeEnvironment: the exits this sample must not take).
+    forbidden squares (TMazeEnvironment: the exits this sample must not take).  With `squares` the goal and the
+    forbidden exits count only in their middle squares, as JBotEvolver's (`middle_squares`); else in the whole
+    cell.
 
     `approach` (m, a range) moves the start along the path's straight approach to that distance before the
     centre of its first turn's cell (never further back than the file's start): a behaviour arbitrator can
@@ -298,6 +319,13 @@ def add_maze_sample(
         labels[cy - lo[1], cx - lo[0]] = lab
     gx, gy = m.cells[path[-1]]
     labels[gy - lo[1], gx - lo[0]] = REGION_GOAL
+    geom = ((lo[0] - 0.5) * s, (lo[1] - 0.5) * s, s, s)
+    if squares:
+        ends = [(gy - lo[1], gx - lo[0])] + [
+            (cy - lo[1], cx - lo[0]) for k, (cx, cy) in enumerate(m.cells) if k in wrong
+        ]
+        labels = middle_squares(labels, ends if wrong_exits_only else ends[:1])
+        geom = (geom[0], geom[1], s / SQUARE_SUB, s / SQUARE_SUB)
     lights = np.array([(x * s, y * s) for x, y, on in m.lights if conf.path in on], dtype=np.float64)
     rows, offs = sensor_personality(rng, n_ir_rows)
     b.add(
@@ -305,7 +333,7 @@ def add_maze_sample(
         start=(sx, sy, heading),
         goal=(goal[0], goal[1]),
         goal_dist=float(np.hypot(goal[0] - sx, goal[1] - sy)),
-        region_geom=((lo[0] - 0.5) * s, (lo[1] - 0.5) * s, s, s),
+        region_geom=geom,
         region_labels=labels,
         region_outside=REGION_WRONG,
         lights=lights.reshape(-1, 2),
@@ -313,4 +341,5 @@ def add_maze_sample(
         ir_offsets=offs,
         seed=int(rng.integers(0, 2**63)),
         cfg=cfg,
+        cell=s,
     )

@@ -30,7 +30,16 @@ from hevo.sim.world import (
     SampleBuilder,
     sensor_personality,
 )
-from hevo.tasks.maze import CELL, CELL_JITTER, HEADING_JITTER_DEG, START_JITTER, WALL, Maze
+from hevo.tasks.maze import (
+    CELL,
+    CELL_JITTER,
+    HEADING_JITTER_DEG,
+    SQUARE_SUB,
+    START_JITTER,
+    WALL,
+    Maze,
+    middle_squares,
+)
 from hevo.tasks.room import _overlaps
 
 PHASES = ("room", "maze", "return")
@@ -64,7 +73,8 @@ def add_rescue_sample(
 ) -> None:
     """One sample of the rescue (`mode="rescue"`), of Return to Room (`mode="return"`) or of the maze phase
     alone (`mode="maze"`) on `path` of `m`.  In the maze and return phases the wrong cells are the other paths'
-    ends (`wrong_exits_only`: JBotEvolver's forbidden squares), or every maze cell off the path (hevo 0.1)."""
+    ends (`wrong_exits_only`: JBotEvolver's forbidden squares, which, like the maze phase's goal, count only in
+    their middle squares, hevo.tasks.maze.middle_squares), or every maze cell off the path (hevo 0.1)."""
     s = CELL + rng.uniform(-CELL_JITTER, CELL_JITTER)
     cells = m.paths[path]
     start_cell = cells[0]
@@ -169,13 +179,22 @@ def add_rescue_sample(
         goal, goal_dist = teammate, float(np.hypot(teammate[0] - px, teammate[1] - py))
     else:
         raise ValueError(f"unknown mode {mode!r}")
+    geom = ((lo[0] - 0.5) * s, (lo[1] - 0.5) * s, s, s)
+    if wrong_exits_only:
+        ends = [(int(m.cells[k][1] - lo[1]), int(m.cells[k][0] - lo[0])) for k in sorted(wrong_cells)]
+        if mode == "rescue":  # the room phase's layer has no squares
+            labels = np.stack([middle_squares(labels[0], []), *(middle_squares(lay, ends) for lay in labels[1:])])
+        else:
+            gx, gy = m.cells[goal_cell]
+            labels = middle_squares(labels, ends + ([(gy - lo[1], gx - lo[0])] if mode == "maze" else []))
+        geom = (geom[0], geom[1], s / SQUARE_SUB, s / SQUARE_SUB)
     rows, offs = sensor_personality(rng, n_ir_rows)
     b.add(
         rects=all_rects,
         start=start,
         goal=goal,
         goal_dist=goal_dist,
-        region_geom=((lo[0] - 0.5) * s, (lo[1] - 0.5) * s, s, s),
+        region_geom=geom,
         region_labels=labels,
         region_outside=REGION_NEUTRAL,
         waypoints=waypoints,
@@ -186,4 +205,5 @@ def add_rescue_sample(
         ir_offsets=offs,
         seed=int(rng.integers(0, 2**63)),
         cfg=cfg,
+        cell=s,
     )
