@@ -72,6 +72,23 @@ def test_the_tool_finds_as_many_failures_as_the_shipped_rescue_tree_post_evaluat
     assert phases == [(phase, kids[0]) for phase, kids in valid.items()]
 
 
+def test_any_node_is_broken_down_by_configuration_with_each_childs_share():
+    tree = ROOT / "examples/rescue/tree.yaml"
+    ran = _failures(tree, "--node", "return-to-room")
+    assert ran.returncode == 0, ran.stderr
+    solved = own_posteval(tree, "return-to-room")[0]
+    cfg = Resolver(load_tree(tree)).subject("return-to-room").task.posteval_configs
+    rows = re.findall(r"^\s+(all|\d+)\s+(\d+)\s+([\d.]+)%((?:\s+\d+){3})((?:\s+[\d.]+%){3})$", ran.stdout, re.M)
+    assert [r[0] for r in rows] == ["all", *map(str, cfg)]
+    per = solved.reshape(len(cfg), -1)  # post-evaluation samples come configuration by configuration
+    for (label, n, rate, ends, shares), want in zip(rows, [solved, *per], strict=True):
+        assert int(n) == want.size and abs(float(rate) / 100 - want.mean()) <= 0.0005
+        assert sum(map(int, ends.split())) == int(n) - round(want.sum())
+        assert abs(sum(float(v) for v in shares.replace("%", " ").split()) - 100) <= 0.2
+    bad = _failures(tree, "--node", "turn-nowhere")
+    assert bad.returncode != 0 and "not an evolved node" in bad.stderr and "Traceback" not in bad.stderr
+
+
 def test_handed_reproduces_the_own_post_evaluation_and_adds_a_row_per_option_set():
     tree = ROOT / "examples/rescue/tree.yaml"
     out = subprocess.run(

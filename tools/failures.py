@@ -1,7 +1,10 @@
-"""Where a trained tree's root fails its task, and when its arbitrator hands each phase to a valid child.
+"""Where a trained tree's root (or any evolved node) fails its task, and when its arbitrator hands each phase
+to a valid child.
 
-The root's post-evaluation samples (the ones its solve rate is measured on) are stepped once with recording.
-Every unsolved sample is grouped by the phase it ended in, how it ended and the maze cell it ended in (a
+The node's post-evaluation samples (the ones its solve rate is measured on) are stepped once with recording.
+Per environment configuration (light combination, arm, maze) the solve rate and how the other samples ended;
+for an arbitrator, the share of cycles each child held control, overall and per configuration.  Every unsolved
+sample is grouped by the phase it ended in, how it ended and the maze cell it ended in (a
 wrong-way ending stops on entering the first wrong cell, so the cell names the junction that was failed).  For
 a root evolved with the derived fitness, each phase entered then gets its handoff: the cycle, relative to the
 phase's first cycle, at which a child valid in that phase first held control (negative: chosen before the
@@ -15,6 +18,7 @@ to which child.
 
     python tools/failures.py [TREE]             # the root's selected result (trained/)
     python tools/failures.py TREE --run N       # run N's best genome as last checkpointed (runs/), any run
+    python tools/failures.py TREE --node NAME   # another evolved node of the tree, with its subtree
 """
 
 from __future__ import annotations
@@ -26,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hevo.config import ConfigError
+from hevo.config import ConfigError, NodeConfig
 from hevo.evaluate import Subject, evaluate, posteval_samples
 from hevo.evolve import load_run
 from hevo.pipeline import Resolver
@@ -62,30 +66,53 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("tree", nargs="?", default=Path("examples/rescue/tree.yaml"), type=Path)
     ap.add_argument("--run", type=int, help="analyse this run's checkpointed best genome, not the selected result")
+    ap.add_argument("--node", help="an evolved node of the tree (default: its root)")
     args = ap.parse_args()
     try:
-        report(args.tree, args.run)
+        report(args.tree, args.run, args.node)
     except ConfigError as exc:
         sys.exit(f"error: {exc}")
 
 
-def subject_and_genome(tree_path: Path, run: int | None) -> tuple[Subject, np.ndarray, str]:
-    """The root as a subject and the genome to step: the selected result's (already in the program), or run
-    `run`'s best of its last checkpointed generation."""
+def subject_and_genome(tree_path: Path, run: int | None, node: str | None = None) -> tuple[Subject, np.ndarray, str]:
+    """The node (default: the root) as a subject and the genome to step: the selected result's (already in the
+    program), or run `run`'s best of its last checkpointed generation."""
     tree = load_tree(tree_path)
     res = Resolver(tree)
-    spec = tree.nodes[tree.root]
+    name = node or tree.root
+    spec = tree.nodes.get(name)
+    if not isinstance(spec, NodeConfig):
+        evolved = ", ".join(n for n, s in tree.nodes.items() if isinstance(s, NodeConfig))
+        raise ConfigError(f"{tree_path}: {name!r} is not an evolved node of the tree; expected one of: {evolved}")
     if run is None:
-        return Subject(spec, spec.make_task(), res.program()), np.zeros((1, 0)), "selected result"
-    work = res.work_dir(tree.root)
+        return Subject(spec, spec.make_task(), res.program(name)), np.zeros((1, 0)), "selected result"
+    work = res.work_dir(name)
     state = load_run(work, run)
     if state is None:
-        raise ConfigError(f"{tree_path}: run {run} of {tree.root!r} has no checkpoint in {work}; evolve it first")
-    return res.subject(tree.root), state.best_genome[None], f"run {run}, generation {state.generation}"
+        raise ConfigError(f"{tree_path}: run {run} of {name!r} has no checkpoint in {work}; evolve it first")
+    return res.subject(name), state.best_genome[None], f"run {run}, generation {state.generation}"
 
 
-def report(tree_path: Path, run: int | None) -> None:
-    subject, genome, what = subject_and_genome(tree_path, run)
+def by_configuration(subject: Subject, cfg: np.ndarray, out: Outcomes, solved: np.ndarray, leaves: np.ndarray) -> None:
+    """Per environment configuration: solved, how the rest ended, and for an arbitrator each child's share."""
+    prog = subject.program
+    kids = list(prog.active_shares(leaves))
+    print("\nBy configuration: solved, how the other samples ended" + (", each child's share of the cycles" if kids
+                                                                          else ""))  # fmt: skip
+    ended = (TIME_EXPIRED, COLLIDED, WRONG_WAY)
+    print(f"  {'config':>6} {'samples':>7} {'solved':>7} " + "".join(f"{ENDINGS[s]:>12}" for s in ended)
+          + "".join(f"{k:>16}" for k in kids))  # fmt: skip
+    rows = [(None, np.ones(len(cfg), bool))] + [(c, cfg == c) for c in np.unique(cfg)]
+    for c, m in rows:
+        ends = [int(((out.status == s) & m).sum()) for s in ended]
+        shares = prog.active_shares(leaves[m]) if kids else {}
+        label = "all" if c is None else str(int(c))
+        print(f"  {label:>6} {int(m.sum()):7d} {solved[m].mean():7.1%} " + "".join(f"{v:12d}" for v in ends)
+              + "".join(f"{shares.get(k, 0.0):16.1%}" for k in kids))  # fmt: skip
+
+
+def report(tree_path: Path, run: int | None, node: str | None = None) -> None:
+    subject, genome, what = subject_and_genome(tree_path, run, node)
     spec, task = subject.config, subject.task
     batch = posteval_samples(subject, spec.posteval.samples)
     ev = evaluate(subject, genome, batch, record=batch.size)
@@ -96,6 +123,7 @@ def report(tree_path: Path, run: int | None) -> None:
         f"fitness {ev.fitness.mean():.3f}"
     )
 
+    by_configuration(subject, batch.cfg, out, solved, ev.recording.leaves)
     poses = ev.recording.poses
     last = np.maximum(out.steps - 1, 0)
     end_xy = poses[np.arange(batch.size), last, :2]
