@@ -81,7 +81,7 @@ def test_any_node_is_broken_down_by_configuration_with_each_childs_share():
     rows = re.findall(r"^\s+(all|\d+)\s+(\d+)\s+([\d.]+)%((?:\s+\d+){3})((?:\s+[\d.]+%){3})$", ran.stdout, re.M)
     assert [r[0] for r in rows] == ["all", *map(str, cfg)]
     per = solved.reshape(len(cfg), -1)  # post-evaluation samples come configuration by configuration
-    for (label, n, rate, ends, shares), want in zip(rows, [solved, *per], strict=True):
+    for (_label, n, rate, ends, shares), want in zip(rows, [solved, *per], strict=True):
         assert int(n) == want.size and abs(float(rate) / 100 - want.mean()) <= 0.0005
         assert sum(map(int, ends.split())) == int(n) - round(want.sum())
         assert abs(sum(float(v) for v in shares.replace("%", " ").split()) - 100) <= 0.2

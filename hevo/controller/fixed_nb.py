@@ -42,9 +42,9 @@ from hevo.controller.program import (
     KIND_PREPROGRAMMED,
     PP_LINEAR,
     PP_OFFLINE,
-    choose_child,
-    holds_lock,
+    arbitrate,
     script_tick,
+    take_choice,
 )
 
 _OPTS = dict(cache=True, error_model="numpy")
@@ -144,14 +144,11 @@ def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, u, ist, ny, out, jbot)
             c = nodes[n, F_NOUT]
             o0 = nodes[n, F_OOFF]
             slot = nodes[n, F_ISTATE]
-            locked = holds_lock(ist, links, nodes[n, F_CHILD], ist[slot])
-            choice = choose_child(u, o0, c, locked, ist[slot])
+            choice = arbitrate(u, o0, c, ist, links, nodes[n, F_CHILD], slot)
             _step_ctrnn(nodes, links, prm, rates, lut, n, x, y, z, o, u, ny, jbot)
             child = links[nodes[n, F_CHILD] + choice]
-            if choice != ist[slot]:
+            if take_choice(ist, slot, choice):
                 _reset_subtree(nodes, prm, lut, child, y, z, o, u, ist, nodes[n, F_KEEP] != 0)
-                ist[slot] = choice
-                ist[0] = -1
             n = child
         elif kind == KIND_PREPROGRAMMED:
             p0 = nodes[n, F_PARAM]

@@ -215,6 +215,24 @@ def choose_child(outputs, o0, c, locked, held):
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
+def arbitrate(outputs, o0, c, ist, links, child0, slot):
+    """An arbitrator's choice this cycle, as JBotEvolver's BehaviorController makes it: its current child while
+    that is a preprogrammed behaviour holding the lock, else the first maximum of its previous-step outputs."""
+    return choose_child(outputs, o0, c, holds_lock(ist, links, child0, ist[slot]), ist[slot])
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def take_choice(ist, slot, choice):
+    """Record an arbitrator's choice; True when it is a new child, whose subtree the caller then resets (in its
+    own arithmetic).  A lock held below the child left is abandoned with it."""
+    if choice == ist[slot]:
+        return False
+    ist[slot] = choice
+    ist[0] = -1
+    return True
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def script_tick(params, p0, ist, s, n, locking):
     """One cycle of a scripted preprogrammed behaviour (params: n_segments, then left, right, steps per
     segment): returns the index of this cycle's (left, right) in `params`.  A locking script holds control
@@ -327,14 +345,11 @@ def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
             c = nodes[n, K_NOUT]
             b = nodes[n, K_NHID]
             slot = nodes[n, K_ISTATE]
-            locked = holds_lock(ist, links, nodes[n, K_CHILD], ist[slot])
-            choice = choose_child(fs, nodes[n, K_FSTATE] + 3 * b, c, locked, ist[slot])
+            choice = arbitrate(fs, nodes[n, K_FSTATE] + 3 * b, c, ist, links, nodes[n, K_CHILD], slot)
             _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot)
             child = links[nodes[n, K_CHILD] + choice]
-            if choice != ist[slot]:
+            if take_choice(ist, slot, choice):
                 reset_subtree(nodes, params, child, fs, ist, nodes[n, K_KEEP] != 0)
-                ist[slot] = choice
-                ist[0] = -1  # a lock held below the child left is abandoned with it
             n = child
         elif k == KIND_PRIMITIVE:
             _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot)
