@@ -212,6 +212,15 @@ def test_return_to_room_start_heading(heading):
     assert (facing_out | facing_in).all()
     want = {"out": facing_out.all(), "in": facing_in.all(), "both": facing_out.any() and facing_in.any()}
     assert want[heading]
+    # TMazeEnvironment's inverse start: on the arm's centre line, 0-5 cm back from the end cell's centre (never
+    # nearer the dead end, which the robot faces from 11-16 cm), turned one way by 0-20 degrees
+    cs = batch.cell
+    end_y = np.where(batch.start[:, 1] > 0, 1, -3) * cs
+    back = (batch.start[:, 1] - end_y) * np.sign(-batch.start[:, 1])
+    assert np.allclose(np.abs(batch.start[:, 0]), 3 * cs)
+    assert (back >= 0).all() and (back <= 0.05 + 1e-9).all() and back.std() > 0.01
+    turned = np.where(facing_in, np.angle(np.exp(1j * (off - 180) * np.pi / 180)) * 180 / np.pi, off)
+    assert (turned >= -1e-9).all() and (turned <= 20 + 1e-9).all() and turned.std() > 3
 
 
 def test_rescue_maze_starts_past_the_door_facing_the_maze_and_ends_at_the_lit_arm():

@@ -111,9 +111,9 @@ def _before_turn(batch, base, k, conf):
 def test_turn_approach_starts_the_robot_close_to_its_turn_and_free(name):
     T = TASKS[name]
     seeds, cfgs = [keyed(6, 0, k) for k in range(45)], [k % 15 for k in range(45)]
-    base = T().samples(seeds, cfgs)
+    base = T(T.Opts(rules="hevo-0.1")).samples(seeds, cfgs)  # facing the path's first step, as with an approach
     near = T(T.Opts(turn_approach=[0.05, 0.25])).samples(seeds, cfgs)
-    assert np.allclose(near.start[:, 2], base.start[:, 2])  # the heading is the file's
+    assert np.allclose(near.start[:, 2], base.start[:, 2])
     moved = 0
     for k in range(near.size):
         conf = T().configs[cfgs[k]]
@@ -135,6 +135,32 @@ def test_turn_approach_starts_the_robot_close_to_its_turn_and_free(name):
     assert moved >= 20
 
 
+@pytest.mark.parametrize("name", ["turn-left", "turn-right", "follow-wall", "solve-maze"])
+def test_mazes_start_facing_up_as_jbotevolver_starts_them(name):
+    """JBotEvolver turns the robot to orientation=90 in every maze: in three turn mazes it faces its first
+    step's opposite (a dead end or the way it must not go), in four a side wall; the paths that lead up start
+    exactly as when facing the first step."""
+    T = TASKS[name]
+    n = T().n_configs
+    seeds, cfgs = [keyed(6, 1, k) for k in range(6 * n)], [k % n for k in range(6 * n)]
+    up, along = T().samples(seeds, cfgs), T(T.Opts(rules="hevo-0.1")).samples(seeds, cfgs)
+    assert (np.abs(np.degrees(up.start[:, 2]) - 90) <= 20 + 1e-9).all()
+    assert np.allclose(up.start[:, :2], along.start[:, :2])
+    first = []
+    for k, c in enumerate(cfgs):
+        conf = T().configs[c]
+        d = conf.maze.cells[conf.maze.paths[conf.path][1]] - conf.maze.cells[conf.maze.paths[conf.path][0]]
+        first.append(tuple(int(v) for v in d))
+        jitter = np.degrees(along.start[k, 2] - np.arctan2(d[1], d[0]))
+        assert np.isclose(np.degrees(up.start[k, 2]) - 90, np.angle(np.exp(1j * np.radians(jitter)), deg=True))
+    ups = np.array([f == (0, 1) for f in first])
+    assert np.array_equal(up.start[ups], along.start[ups])
+    if name.startswith("turn"):
+        assert 3 <= sum(first[c] == (0, -1) for c in range(n)) and 4 <= sum(first[c][1] == 0 for c in range(n))
+    else:
+        assert ups.all()
+
+
 @pytest.mark.parametrize("name", ["turn-left", "turn-right"])
 def test_side_turn_approach_starts_side_openings_closer_than_the_other_turns(name):
     T = TASKS[name]
@@ -144,7 +170,7 @@ def test_side_turn_approach_starts_side_openings_closer_than_the_other_turns(nam
     # a side opening beside a straight way on: inverse0:0, inverse2:0 and leftturn8; a wall ahead at the others
     assert [turns_beside_straight_way(c) for c in task.configs] == [False, False, False, True, True, True]
     seeds, cfgs = [keyed(7, 0, k) for k in range(24)], [k % 6 for k in range(24)]
-    base = T(T.Opts(mazes=mazes)).samples(seeds, cfgs)
+    base = T(T.Opts(mazes=mazes, rules="hevo-0.1")).samples(seeds, cfgs)  # facing the first step, as these
     near = task.samples(seeds, cfgs)
     moved, past = 0, False
     for k in range(near.size):

@@ -79,7 +79,9 @@ class Options(BaseModel):
     # from them, and the reproduction report lists it (tools/reproduce.py)
     faithful: ClassVar[tuple[str, ...]] = ("end_on_collision", "rules")
     # bumped when a rule of `rules: jbotevolver` changes for this task, so its results evolved before are stale:
-    # 2 = goal and forbidden squares in the middle of their cells (hevo.tasks.maze.middle_squares)
+    # 2 = goal and forbidden squares in the middle of their cells (hevo.tasks.maze.middle_squares);
+    # 3 = the turns start facing up the maze (JBotEvolver's orientation=90, not along the path), and Return to
+    # Room's start on the arm's centre line, never nearer its dead end (TMazeEnvironment)
     rules_revision: ClassVar[int] = 1
 
     def deviations(self) -> dict[str, object]:
@@ -185,6 +187,7 @@ class MazeTask(Task):
             b, conf, rng, cfg=cfg, n_ir_rows=n_rows, off_path_is_wrong=self.off_path_is_wrong,
             approach=tuple(approach) if approach is not None else None,
             wrong_exits_only=self.wrong_exits_only, squares=self.opts.rules == "jbotevolver",
+            face_north=self.opts.rules == "jbotevolver" and approach is None,
         )  # fmt: skip
 
     def fitness(self, out, batch, max_steps):
@@ -218,6 +221,7 @@ class TurnOpts(_maze_opts(LEFT_TURN_MAZES)):
     # than at a junction with a wall ahead
     side_turn_approach: Range | None = None
     digest_omits_default: ClassVar[tuple[str, ...]] = ("side_turn_approach",)
+    rules_revision: ClassVar[int] = 3
 
 
 class TurnLeft(MazeTask):
@@ -352,6 +356,7 @@ class ReturnToRoomOpts(RescueOpts):
     # the arm; both: either, at random; any: a uniform heading (examples/rescue's)
     start_heading: Literal["out", "in", "both", "any"] = "in"
     faithful: ClassVar[tuple[str, ...]] = (*Options.faithful, "start_heading")
+    rules_revision: ClassVar[int] = 3
 
 
 class ReturnToRoom(_RescueArena):

@@ -273,6 +273,7 @@ def add_maze_sample(
     approach: tuple[float, float] | None = None,
     wrong_exits_only: bool = False,
     squares: bool = False,
+    face_north: bool = False,
 ) -> None:
     """Randomise one sample of a maze configuration and append it to the builder.
 
@@ -284,7 +285,11 @@ def add_maze_sample(
 
     `approach` (m, a range) moves the start along the path's straight approach to that distance before the
     centre of its first turn's cell (never further back than the file's start): a behaviour arbitrator can
-    choose a turn only once it senses the opening, so the turn starts (is reset) close to the junction."""
+    choose a turn only once it senses the opening, so the turn starts (is reset) close to the junction.
+
+    The robot starts facing its path's first step, or with `face_north` up the maze files' y axis (heading
+    pi/2), as JBotEvolver starts every maze (the robot's `orientation=90`, mirrored mazes too): in some turn
+    mazes it then faces a wall or a dead end, the paper's "hard starting poses"; both +- 20 degrees."""
     m = conf.maze
     path = m.paths[conf.path]
     s = CELL + rng.uniform(-CELL_JITTER, CELL_JITTER)
@@ -296,7 +301,8 @@ def add_maze_sample(
     )
     c0 = m.cells[path[0]].astype(float)
     c1 = m.cells[path[1]].astype(float)
-    heading = np.arctan2(*(c1 - c0)[::-1]) + np.radians(rng.uniform(-HEADING_JITTER_DEG, HEADING_JITTER_DEG))
+    heading = np.pi / 2 if face_north else np.arctan2(*(c1 - c0)[::-1])
+    heading += np.radians(rng.uniform(-HEADING_JITTER_DEG, HEADING_JITTER_DEG))
     sx, sy = c0 * s + rng.uniform(-START_JITTER, START_JITTER, size=2)
     if approach is not None:
         d = c1 - c0

@@ -150,15 +150,18 @@ def add_rescue_sample(
         goal, goal_dist = exit_pt, float(np.hypot(exit_pt[0] - px, exit_pt[1] - py))
     elif mode == "return":
         # at the end of the arm: facing its dead end (JBotEvolver's `inverse` start in the paper's inversetmaze0
-        # file, and how the robot meets its teammate in the whole rescue), out of it, either, or any heading
+        # file, and how the robot meets its teammate in the whole rescue), out of it, either, or any heading.
+        # As TMazeEnvironment places it: on the arm's centre line, up to START_JITTER back from the cell's centre
+        # (never nearer the dead end), turned by up to HEADING_JITTER_DEG one way only; `any` jitters both
+        # coordinates both ways and draws a uniform heading (examples/rescue's)
         end = m.cells[goal_cell].astype(float)
-        px, py = end * s + rng.uniform(-START_JITTER, START_JITTER, size=2)
         if start_heading == "any":
+            px, py = end * s + rng.uniform(-START_JITTER, START_JITTER, size=2)
             heading = rng.uniform(-np.pi, np.pi)
         else:
             out = m.cells[cells[-2]] - m.cells[goal_cell]
-            jitter = np.radians(rng.uniform(-HEADING_JITTER_DEG, HEADING_JITTER_DEG))
-            heading = float(np.arctan2(out[1], out[0])) + jitter
+            px, py = end * s + out * rng.uniform(0.0, START_JITTER)
+            heading = float(np.arctan2(out[1], out[0])) + np.radians(rng.uniform(0.0, HEADING_JITTER_DEG))
             if start_heading == "in" or (start_heading == "both" and rng.integers(0, 2)):
                 heading += np.pi
             heading = float(np.angle(np.exp(1j * heading)))  # in [-pi, pi]
