@@ -156,7 +156,8 @@ def test_mazes_start_facing_up_as_jbotevolver_starts_them(name):
     ups = np.array([f == (0, 1) for f in first])
     assert np.array_equal(up.start[ups], along.start[ups])
     if name.startswith("turn"):
-        assert 3 <= sum(first[c] == (0, -1) for c in range(n)) and 4 <= sum(first[c][1] == 0 for c in range(n))
+        assert sum(first[c] == (0, -1) for c in range(n)) >= 3  # facing away from the way to go
+        assert sum(first[c][1] == 0 for c in range(n)) >= 4  # facing a side wall
     else:
         assert ups.all()
 
