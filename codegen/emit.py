@@ -27,7 +27,7 @@ from hevo.controller.fixed import (
     FixedProgram,
     reset_z,
 )
-from hevo.controller.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE
+from hevo.controller.program import KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE, PP_STEER
 from hevo.controller.robot_io import BASELINE_SHIFT, FLASH_LATCH, FLASH_THRESHOLD, IRInverse, ir_inverse
 from hevo.files import atomic_write_text
 from hevo.sim.world import SENSORS
@@ -90,6 +90,7 @@ def generate(
         ("LUT_MIN", f"((int32_t){LUT_MIN})"), ("LUT_SHIFT", LUT_SHIFT), ("LUT_SIZE", LUT_SIZE), ("JBOT", int(jbot)),
         ("STEPS_PER_COMMAND", f"{STEPS_PER_COMMAND}L"), ("KIND_ARBITRATOR", KIND_ARBITRATOR),
         ("KIND_PREPROGRAMMED", KIND_PREPROGRAMMED), ("PP_LINEAR", PP_LINEAR), ("PP_OFFLINE", PP_OFFLINE),
+        ("PP_STEER", PP_STEER),
         ("N_NODES", fp.nodes.shape[0]), ("N_LINKS", len(fp.links)), ("N_PARAMS", len(fp.params)),
         ("N_RATES", len(fp.rates)), ("N_HIDDEN", fp.n_hidden), ("N_OUT", fp.n_out), ("N_ISTATE", fp.n_istate),
         ("MAX_IN", int(ctrnn[:, F_NIN].max(initial=1))), ("MAX_HIDDEN", int(ctrnn[:, F_NHID].max(initial=1))),

@@ -12,7 +12,8 @@
  *
  * The includer defines, before including it:
  *   formats    Q_X, Q_W, Q_RATE, Q_Y, Y_SAT, LUT_MIN, LUT_SHIFT, LUT_SIZE, JBOT, STEPS_PER_COMMAND
- *   kinds      KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE; the node-table columns F_* and FCOLS
+ *   kinds      KIND_ARBITRATOR, KIND_PREPROGRAMMED, PP_LINEAR, PP_OFFLINE, PP_STEER; the node-table columns F_*
+ *              and FCOLS
  *   sizes      N_NODES, N_LINKS, N_PARAMS, N_RATES, N_HIDDEN, N_OUT, N_ISTATE, MAX_IN, MAX_HIDDEN
  *   tables     NODES[N_NODES][FCOLS], LINKS, PARAMS, RATES, LUT and RESET_Z (each hidden neuron's output after
  *              a reset), declared HEVO_CONST (this file defines it)
@@ -103,6 +104,9 @@ static void reset_node(int16_t n, int16_t keep_outputs)
 {
     int16_t b = NODE(n, F_NHID), c = NODE(n, F_NOUT), h0 = NODE(n, F_HOFF), o0 = NODE(n, F_OOFF), i;
     if (NODE(n, F_KIND) == KIND_PREPROGRAMMED) {
+        if (NODE(n, F_PP) == PP_STEER && keep_outputs) {
+            return; /* its last reading, kept through the sample as JBotEvolver's behaviour keeps it */
+        }
         ist[NODE(n, F_ISTATE)] = 0;
         ist[NODE(n, F_ISTATE) + 1] = 0;
         return;
@@ -199,6 +203,35 @@ static void step_preprogrammed(int16_t n, const int16_t *in, int16_t *out)
         out[0] = (int16_t)(ONE / 2);
         out[1] = (int16_t)(ONE / 2);
         hevo_offline((uint8_t)n);
+        return;
+    }
+    if (pp == PP_STEER) {
+        /* JBotEvolver's corridor rule (hevo/controller/program.py steer): full speed, one wheel slowed, from
+         * the right and left lateral readings and the last one kept in ist */
+        int16_t i0 = NODE(n, F_IN), right = in[RD16(LINKS[i0])], left = in[RD16(LINKS[i0 + 1])];
+        int16_t near = RD16(PARAMS[p0 + 2]), slow = 0;
+        s = NODE(n, F_ISTATE);
+        if (ist[s] == 0) {
+            if (left > right) {
+                ist[s] = left;
+            }
+            if (right > left) {
+                ist[s] = right;
+            }
+        }
+        if (left > right && left > near) {
+            slow = 1;
+        } else if (right > left && right > near) {
+            slow = -1;
+        } else if (left > right) {
+            slow = ist[s] < left ? 1 : -1;
+            ist[s] = left;
+        } else if (right > left) {
+            slow = ist[s] < right ? -1 : 1;
+            ist[s] = right;
+        }
+        out[0] = RD16(PARAMS[slow < 0 ? p0 + 1 : p0]);
+        out[1] = RD16(PARAMS[slow > 0 ? p0 + 1 : p0]);
         return;
     }
     s = NODE(n, F_ISTATE);

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from hevo.controller.ctrnn import Layout
-from hevo.controller.preprogrammed import FollowWall, Turn
+from hevo.controller.preprogrammed import JBOT_TURN_RAD, FollowWall, TimedTurn, Turn
 from hevo.controller.program import (
     K_FSTATE,
     KIND_ARBITRATOR,
@@ -18,6 +18,7 @@ from hevo.controller.program import (
 )
 from hevo.evaluate import keyed
 from hevo.sim.kernel import SimParams, simulate
+from hevo.sim.world import AXLE, DT, MAX_SPEED, SENSORS
 from hevo.tasks import SolveMaze
 
 LIGHT = 4  # sensor index of light_left: the scripted input
@@ -190,15 +191,87 @@ def test_compile_rejects_two_evolving_nodes_and_one_child_arbitrators():
         compile_program(Node("r", KIND_ARBITRATOR, [0], 2, [a]))
 
 
-def test_turn_rotates_ninety_degrees_without_noise():
-    prog = compile_program(Turn(behaviour="turn-left", forward_steps=0).node("tl"))
+def test_jbotevolvers_turn_stops_once_the_heading_turned_pi_over_2_minus_0_05():
+    """TurnLeftBehavior checks the heading turned before each cycle's move and, at the first cycle that finds
+    it at pi/2 - 0.05 or more, stops the wheels and releases the lock; its wheels move the robot directly."""
+    for behaviour, sign in (("turn-left", 1.0), ("turn-right", -1.0)):
+        ctrl = Controller(compile_program(Turn(behaviour=behaviour).node("t")))
+        heading, cycles = 0.0, 0
+        while True:
+            cycles += 1
+            wheels, _ = ctrl.step(np.zeros(len(SENSORS)))
+            vl, vr = ((wheels[:2] - 0.5) * 2 * MAX_SPEED).tolist()
+            if abs(heading) >= JBOT_TURN_RAD:  # the closed loop's end
+                assert (vl, vr) == (0.0, 0.0) and not ctrl.locked
+                break
+            assert ctrl.locked and vl == pytest.approx(-sign * 0.01) and vr == pytest.approx(sign * 0.01)
+            heading += DT * (vr - vl) / AXLE
+        assert cycles == 42 and sign * heading == pytest.approx(41 * DT * 0.02 / AXLE)
+        wheels, _ = ctrl.step(np.zeros(len(SENSORS)))  # chosen again: a new turn
+        assert ctrl.locked and wheels[1] - wheels[0] == pytest.approx(sign * 0.1)
+    # in the simulator, noise off: the whole turn, one cycle late (the actuators' latency)
+    prog = compile_program(Turn(behaviour="turn-left").node("tl"))
+    batch = SolveMaze().samples([keyed(3, 0, 0)], [0])
+    quiet = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False)
+    _, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=44, params=quiet, record=1)
+    turned = np.diff(rec.poses[0, :, 2])
+    assert (turned[:41] > 0).all() and turned[41] == 0.0 and turned[42] > 0  # 41 cycles, the stop, a new turn
+    assert rec.poses[0, 41, 2] - batch.start[0, 2] == pytest.approx(41 * DT * 0.02 / AXLE)
+    assert 40 * DT * 0.02 / AXLE < JBOT_TURN_RAD <= 41 * DT * 0.02 / AXLE
+
+
+def test_jbotevolvers_follow_wall_keeps_its_distance_to_the_nearer_wall():
+    """MoveForwardBehavior by hand: 0.1 m/s, one wheel 7.5 % slower; a wall read above 0.8 is steered away
+    from, else the robot turns away from the nearer wall while it nears it and towards it while it recedes.
+    The last reading is kept through a re-selection, as JBotEvolver's behaviour keeps it."""
+    full, slow = 1.0, 0.5 + 0.1 * 0.925 / (2 * MAX_SPEED)
+    r, lft = SENSORS.index("ir_right"), SENSORS.index("ir_left")
+    cases = [  # (left, right) -> (left wheel, right wheel)
+        ((0.0, 0.0), (full, full)),  # nothing in sight: straight, nothing kept
+        ((0.5, 0.1), (slow, full)),  # first reading kept (0.5), not nearer than it: towards the left wall
+        ((0.6, 0.1), (full, slow)),  # nearing it: away
+        ((0.55, 0.1), (slow, full)),  # receding: towards
+        ((0.9, 0.1), (full, slow)),  # nearer than 0.8: away, 0.55 still kept
+        ((0.56, 0.1), (full, slow)),  # nearer than 0.55: away
+        ((0.1, 0.3), (full, slow)),  # the right wall nearer, 0.3 < 0.56 kept: receding, towards it
+        ((0.1, 0.4), (slow, full)),  # nearing it: away
+        ((0.2, 0.2), (full, full)),  # level: straight
+    ]
+    ctrl = Controller(compile_program(FollowWall().node("fw")))
+    for (left, right), want in cases:
+        sv = np.zeros(len(SENSORS))
+        sv[lft], sv[r] = left, right
+        assert ctrl.step(sv)[0][:2].tolist() == pytest.approx(list(want)), (left, right)
+    assert ctrl.fs[ctrl.prog.nodes[0, K_FSTATE]] == pytest.approx(0.4)
+    kids = [FollowWall().node("fw"), Turn(behaviour="turn-left").node("tl")]
+    # kept (JBotEvolver's reset, `reset_outputs: false`): 0.5 is nearer than the 0.4 kept, away from the right
+    # wall; zeroed: 0.5 is the first reading, not nearer than itself, towards it
+    for keep, want in ((True, (slow, full)), (False, (full, slow))):
+        arb = Node("arb", KIND_ARBITRATOR, [LIGHT], 1, kids, params=follower(), keep_outputs=keep)
+        ctrl = Controller(compile_program(arb))
+        sv = np.zeros(len(SENSORS))
+        sv[r] = 0.4
+        ctrl.step(sv)  # follow wall, keeps 0.4
+        sv[LIGHT] = 1.0
+        ctrl.step(sv)
+        sv[LIGHT] = 0.0
+        ctrl.step(sv)  # the turn, locked ...
+        while ctrl.locked:
+            ctrl.step(sv)
+        sv[r] = 0.5
+        wheels, active = ctrl.step(sv)  # ... then follow wall again, reset
+        assert active == "arb/fw" and wheels[:2].tolist() == pytest.approx(list(want))
+
+
+def test_hevo_0_1_turn_rotates_ninety_degrees_without_noise():
+    prog = compile_program(TimedTurn(behaviour="turn-left", style="hevo-0.1", forward_steps=0).node("tl"))
     task = SolveMaze()
     batch = task.samples([keyed(3, 0, 0)], [0])
     quiet = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False)
     _, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=9, params=quiet, record=1)
     turned = rec.poses[0, -1, 2] - batch.start[0, 2]  # 8 cycles of turning start one cycle late (latency)
     assert np.degrees(turned) == pytest.approx(90.0, abs=1e-6)
-    prog = compile_program(Turn(behaviour="turn-right", forward_steps=0).node("tr"))
+    prog = compile_program(TimedTurn(behaviour="turn-right", style="hevo-0.1", forward_steps=0).node("tr"))
     _, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=9, params=quiet, record=1)
     assert np.degrees(rec.poses[0, -1, 2] - batch.start[0, 2]) == pytest.approx(-90.0, abs=1e-6)
 
@@ -218,4 +291,4 @@ def test_kernel_and_python_controller_run_the_same_program():
         leaves = [prog.names.index(ctrl.step(rec.sensors[e, t])[1]) for t in range(out.steps[e])]
         assert leaves == rec.leaves[e, : out.steps[e]].tolist()
     assert len(set(rec.leaves[rec.leaves >= 0].tolist())) == 3, "the scenario exercises every child"
-    assert prog.nodes[1, K_FSTATE] == 0  # preprogrammed nodes carry no float state
+    assert prog.nodes[1, K_FSTATE] == 3 * 4 + 3 and prog.n_fstate == 16  # Follow Wall keeps one reading

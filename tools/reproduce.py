@@ -35,7 +35,7 @@ from hevo.evaluate import Subject, evaluate, posteval_samples  # noqa: E402
 from hevo.evolve import load_run  # noqa: E402
 from hevo.pipeline import Resolver, evolve_tree, read_result, with_overrides  # noqa: E402
 from hevo.sim.world import REACHED_GOAL  # noqa: E402
-from hevo.tree import Tree, load_tree  # noqa: E402
+from hevo.tree import PreprogrammedConfig, Tree, load_tree  # noqa: E402
 from tools.spread import wilson  # noqa: E402
 
 EXPERIMENTS = ("tmaze-hybrid", "rescue", "monolithic", "cleaning")  # cleaning reuses a rescue node: after it
@@ -155,10 +155,15 @@ def budget(tree: Tree) -> float:
 
 def deviations(tree: Tree) -> dict[str, dict[str, object]]:
     """Per evolved node, the task options it sets against the paper's rule (Options.faithful), and
-    `reset_outputs` where an arbitrator zeroes a chosen child's outputs, which JBotEvolver kept."""
+    `reset_outputs` where an arbitrator zeroes a chosen child's outputs, which JBotEvolver kept; per
+    preprogrammed node, a `style` other than JBotEvolver's behaviours."""
     out = {}
     for name in tree.order():
         spec = tree.nodes[name]
+        if isinstance(spec, PreprogrammedConfig):
+            style = getattr(spec.make(), "style", "jbotevolver")
+            if style != "jbotevolver":
+                out[name] = {"style": style}
         if not isinstance(spec, NodeConfig):
             continue
         dev = spec.make_task().opts.deviations()

@@ -31,9 +31,12 @@ nodes:
   follow-wall:
     kind: preprogrammed
     behaviour: follow-wall
+    options: {style: hevo-0.1}  # hevo 0.1's behaviour, not JBotEvolver's: a deviation
   turn-left:
     kind: preprogrammed
     behaviour: turn-left
+    options: {style: hevo-0.1}  # hevo 0.1's behaviour, not JBotEvolver's: a deviation
   turn-right:
     kind: preprogrammed
     behaviour: turn-right
+    options: {style: hevo-0.1}  # hevo 0.1's behaviour, not JBotEvolver's: a deviation

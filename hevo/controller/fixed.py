@@ -51,6 +51,7 @@ from hevo.controller.program import (
     PP_LINEAR,
     PP_OFFLINE,
     PP_SCRIPT,
+    PP_STEER,
     Program,
 )
 
@@ -160,6 +161,8 @@ def quantise(prog: Program) -> FixedProgram:
                     params += [q(lft, Q_X), q(rgt, Q_X), int(steps)]
             elif pp == PP_OFFLINE:
                 params += [int(prog.params[p0]), q(prog.params[p0 + 1], Q_X)]
+            elif pp == PP_STEER:  # the two wheel commands and the near threshold, in Q12
+                params += [q(v, Q_X) for v in prog.params[p0 : p0 + 3]]
             continue
         g = prog.params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
         w_in = g[: a * b]

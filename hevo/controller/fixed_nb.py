@@ -42,8 +42,10 @@ from hevo.controller.program import (
     KIND_PREPROGRAMMED,
     PP_LINEAR,
     PP_OFFLINE,
+    PP_STEER,
     arbitrate,
     script_tick,
+    steer,
     take_choice,
 )
 
@@ -74,6 +76,8 @@ def _sigma(lut, u):
 @nb.njit(**_OPTS)
 def _reset_node(nodes, prm, lut, n, y, z, o, u, ist, keep_outputs):
     if nodes[n, F_KIND] == KIND_PREPROGRAMMED:
+        if nodes[n, F_PP] == PP_STEER and keep_outputs:  # its last reading, kept as the float walk keeps it
+            return
         ist[nodes[n, F_ISTATE]] = 0
         ist[nodes[n, F_ISTATE] + 1] = 0
         return
@@ -167,6 +171,11 @@ def fixed_step(nodes, links, prm, rates, lut, x, y, z, o, u, ist, ny, out, jbot)
             elif pp == PP_OFFLINE:
                 out[0] = ONE // 2
                 out[1] = ONE // 2
+            elif pp == PP_STEER:  # the float walk's rule on Q12 readings; the last one kept in ist
+                i0, sl = nodes[n, F_IN], nodes[n, F_ISTATE]
+                slow, ist[sl] = steer(x[links[i0 + 1]], x[links[i0]], ist[sl], prm[p0 + 2])
+                out[0] = prm[p0 + 1] if slow < 0 else prm[p0]
+                out[1] = prm[p0 + 1] if slow > 0 else prm[p0]
             else:
                 q = script_tick(prm, p0, ist, nodes[n, F_ISTATE], n, nodes[n, F_LOCKING] != 0)
                 out[0] = prm[q]

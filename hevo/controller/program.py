@@ -11,7 +11,8 @@ kernels and the C generator both read:
 A node reused under two arbitrators (Follow Wall under Solve Maze and Return to Room) is two instances with
 their own state.  Per-episode state is a float array (CTRNN rate, y, z, o) and an int array (istate[0] = the
 row of the locking behaviour holding control or -1; one slot per arbitrator = its active child; two per
-preprogrammed behaviour = segment and step within it).
+preprogrammed behaviour = segment and step within it, or, for the steering behaviour, its last reading in Q12;
+its float walk keeps that reading in one float slot).
 
 Semantics, defined here once (docs/controller.md, paper §3 and §6):
 
@@ -37,10 +38,11 @@ from hevo.sim.jitopts import FASTMATH
 
 # node kinds
 KIND_PRIMITIVE, KIND_ARBITRATOR, KIND_PREPROGRAMMED = 0, 1, 2
-# preprogrammed behaviours: a linear reflex of the node's inputs (follow wall, move forward), a timed
+# preprogrammed behaviours: a linear reflex of the node's inputs (hevo 0.1's follow wall, move forward), a timed
 # motion script (turn 90 degrees, locking), an offline behaviour (push button: the robot stands still for the
-# cycle; the simulator applies its end result and advances the clock, the robot calls a hardware hook)
-PP_NONE, PP_LINEAR, PP_SCRIPT, PP_OFFLINE = 0, 1, 2, 3
+# cycle; the simulator applies its end result and advances the clock, the robot calls a hardware hook), and
+# JBotEvolver's corridor steering (follow wall: full speed, one wheel slowed by the lateral IR readings)
+PP_NONE, PP_LINEAR, PP_SCRIPT, PP_OFFLINE, PP_STEER = 0, 1, 2, 3, 4
 # columns of `nodes`
 K_KIND, K_NIN, K_NHID, K_NOUT, K_IN, K_CHILD, K_PARAM, K_FSTATE, K_ISTATE, K_END, K_PP, K_LOCKING, K_KEEP = range(13)
 NCOL = 13
@@ -153,6 +155,9 @@ def compile_program(root: Node) -> Program:
         if node.kind != KIND_PREPROGRAMMED:
             r[K_FSTATE] = counters["f"]
             counters["f"] += 3 * node.hidden + node.n_outputs
+        elif node.pp == PP_STEER:  # its last reading
+            r[K_FSTATE] = counters["f"]
+            counters["f"] += 1
         r[K_ISTATE] = counters["i"]
         counters["i"] += 1 if node.kind == KIND_ARBITRATOR else (2 if node.kind == KIND_PREPROGRAMMED else 0)
         if node.kind == KIND_ARBITRATOR:
@@ -252,10 +257,37 @@ def script_tick(params, p0, ist, s, n, locking):
     return q
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def steer(left, right, prev, near):
+    """JBotEvolver's corridor rule (MoveForwardBehavior), in either arithmetic: from the lateral IR readings
+    and the last one kept (`prev`, 0 = none yet), which wheel to slow (1: the right one, turning away from the
+    left wall; -1: the left one; 0: neither) and the reading to keep.  A wall nearer than `near` is steered
+    away from; otherwise the robot keeps its distance to the nearer wall, turning away while it nears it and
+    towards it while it recedes."""
+    if prev == 0:
+        if left > right:
+            prev = left
+        if right > left:
+            prev = right
+    if left > right and left > near:
+        return 1, prev
+    if right > left and right > near:
+        return -1, prev
+    if left > right:
+        return (1 if prev < left else -1), left
+    if right > left:
+        return (-1 if prev < right else 1), right
+    return 0, prev
+
+
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
 def _reset_node(nodes, params, n, fs, ist, keep_outputs):
     k = nodes[n, K_KIND]
     if k == KIND_PREPROGRAMMED:
+        if nodes[n, K_PP] == PP_STEER:
+            if not keep_outputs:  # JBotEvolver's behaviour keeps its reading through a sample
+                fs[nodes[n, K_FSTATE]] = 0.0
+            return
         s = nodes[n, K_ISTATE]
         ist[s] = 0
         ist[s + 1] = 0
@@ -309,8 +341,16 @@ def _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot):
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def _step_preprogrammed(nodes, links, params, n, ist, sv, wheels):
+def _step_preprogrammed(nodes, links, params, n, fs, ist, sv, wheels):
     p0 = nodes[n, K_PARAM]
+    if nodes[n, K_PP] == PP_STEER:
+        # params: the full and the slowed wheel command, the near threshold; inputs: right, left lateral IR
+        i0 = nodes[n, K_IN]
+        f = nodes[n, K_FSTATE]
+        slow, fs[f] = steer(sv[links[i0 + 1]], sv[links[i0]], fs[f], params[p0 + 2])
+        wheels[0] = params[p0 + 1] if slow < 0 else params[p0]
+        wheels[1] = params[p0 + 1] if slow > 0 else params[p0]
+        return
     if nodes[n, K_PP] == PP_LINEAR:
         # params: bias_l, bias_r, then the weights of each input on the left and on the right wheel
         a = nodes[n, K_NIN]
@@ -360,7 +400,7 @@ def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
             return n
         else:
             wheels[2] = 0.0
-            _step_preprogrammed(nodes, links, params, n, ist, sv, wheels)
+            _step_preprogrammed(nodes, links, params, n, fs, ist, sv, wheels)
             return n
 
 
