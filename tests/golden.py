@@ -5,7 +5,9 @@
 Each task's behaviour primitive, a random genome of its shape (seeded), 8 samples, every sensor and wheel
 noise off: the poses of every step.  test_sim.py compares today's simulator with the file; the file was written
 by the simulator before the IR loop was made branch-free (72085ff), which left it unchanged; it was rewritten
-when the goal became JBotEvolver's middle square (three turn-left episodes end 4 steps later, no pose before).
+when the goal became JBotEvolver's middle square (three turn-left episodes end 4 steps later, no pose before),
+and again when the turn mazes' start heading became JBotEvolver's (turn-left only; follow-wall and exit-room
+unchanged).
 """
 
 from __future__ import annotations
