@@ -101,6 +101,15 @@ class MoveForward(_Strict):
         return Node(name, KIND_PREPROGRAMMED, [], params=np.array([self.speed, self.speed]), pp=PP_LINEAR)
 
 
+def _turn_script(name: str, behaviour: str, d: float, cycles: int, after: list[tuple[float, float, int]]) -> Node:
+    """A locking script: `cycles` in place at wheel commands 0.5 -+ `d` (turn-left: left wheel back), then
+    the (left, right, cycles) segments `after`."""
+    sign = 1.0 if behaviour == "turn-left" else -1.0
+    segs = [(0.5 - sign * d, 0.5 + sign * d, cycles), *after]
+    params = np.array([len(segs), *[v for seg in segs for v in seg]], dtype=np.float64)
+    return Node(name, KIND_PREPROGRAMMED, [], params=params, pp=PP_SCRIPT, locking=True)
+
+
 def _turn_command(steps: int, degrees: float) -> float:
     """Wheel-command offset from 0.5 that rotates the robot in place by `degrees` in `steps` cycles."""
     omega = np.radians(degrees) / (steps * DT)
@@ -125,10 +134,7 @@ class Turn(_Strict):
 
     def node(self, name: str) -> Node:
         d = _command(self.wheel_speed) - 0.5
-        sign = 1.0 if self.behaviour == "turn-left" else -1.0
-        segs = [(0.5 - sign * d, 0.5 + sign * d, self.turn_cycles()), (0.5, 0.5, 1)]
-        params = np.array([len(segs), *[v for seg in segs for v in seg]], dtype=np.float64)
-        return Node(name, KIND_PREPROGRAMMED, [], params=params, pp=PP_SCRIPT, locking=True)
+        return _turn_script(name, self.behaviour, d, self.turn_cycles(), [(0.5, 0.5, 1)])
 
 
 class TimedTurn(_Strict):
@@ -146,12 +152,8 @@ class TimedTurn(_Strict):
         d = _turn_command(self.turn_steps, self.degrees)
         if d > 0.5:
             raise ValueError(f"{self.degrees} degrees in {self.turn_steps} cycles exceeds the wheel speed cap")
-        sign = 1.0 if self.behaviour == "turn-left" else -1.0
-        segs = [(0.5 - sign * d, 0.5 + sign * d, self.turn_steps)]
-        if self.forward_steps:
-            segs.append((self.forward_speed, self.forward_speed, self.forward_steps))
-        params = np.array([len(segs), *[v for seg in segs for v in seg]], dtype=np.float64)
-        return Node(name, KIND_PREPROGRAMMED, [], params=params, pp=PP_SCRIPT, locking=True)
+        after = [(self.forward_speed, self.forward_speed, self.forward_steps)] if self.forward_steps else []
+        return _turn_script(name, self.behaviour, d, self.turn_steps, after)
 
 
 class PushButton(_Strict):
