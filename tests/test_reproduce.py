@@ -45,6 +45,19 @@ def test_reproduce_smoke_scale_writes_report_and_images(tmp_path):
     assert (tmp_path / "work" / "reproduce-smoke" / "rescue" / "trained" / "rescue.json").exists()
 
 
+def test_a_tree_still_being_evolved_is_reported_as_far_as_it_is_done(tmp_path):
+    report = tmp_path / "reproduction.md"
+    subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "reproduce.py"), "--scale", "smoke", "--no-evolve", "--experiments",
+         "tmaze-fig6", "--report", str(report), "--images", str(tmp_path / "img"), "--work", str(tmp_path / "w")],
+        check=True, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    text = report.read_text()
+    assert "| solve-maze | evolved-arbitrator | missing: not started |" in text
+    assert "still being evolved" in text and "| turn-left | preprogrammed | turn-left |" in text
+    assert json.loads(report.with_suffix(".json").read_text())["tmaze-fig6"]["deviations"] == {}
+
+
 def test_hevo_plot_draws_a_trees_runs_and_one_run_directory(tmp_path):
     from click.testing import CliRunner
 

@@ -33,12 +33,14 @@ from hevo import plots  # noqa: E402
 from hevo.config import NodeConfig  # noqa: E402
 from hevo.evaluate import Subject, evaluate, posteval_samples  # noqa: E402
 from hevo.evolve import load_run  # noqa: E402
-from hevo.pipeline import Resolver, evolve_tree, read_result, with_overrides  # noqa: E402
+from hevo.pipeline import DONE, Resolver, evolve_tree, read_result, with_overrides  # noqa: E402
 from hevo.sim.world import REACHED_GOAL  # noqa: E402
 from hevo.tree import PreprogrammedConfig, Tree, load_tree  # noqa: E402
 from tools.spread import wilson  # noqa: E402
 
-EXPERIMENTS = ("tmaze-hybrid", "rescue", "monolithic", "cleaning")  # cleaning reuses a rescue node: after it
+# cleaning reuses a rescue node: after it; the last two are the paper's trees under its rules, evolved across
+# sessions: reported as far as they are done
+EXPERIMENTS = ("tmaze-hybrid", "rescue", "monolithic", "cleaning", "rescue-fig4", "tmaze-fig6")
 SCALES = {
     "shipped": {},
     "paper": {"runs": 10, "population": 100, "samples": 50, "posteval": 100},
@@ -57,6 +59,13 @@ PAPER = {
     },
     "monolithic": {"monolithic": "left the room 92 %, correct maze exit 51 %, whole task 17 % (mean of runs)"},
     "cleaning": {"main": "fitness 28 ± 8 (mean of runs), best 29 ± 6; 2.86 crossings per sample"},
+    "rescue-fig4": {
+        "exit-room": "2 of 10 runs > 90 %",
+        "turn-left": "mean 55 %",
+        "turn-right": "mean 65 %",
+        "rescue": "best 94 %, 7 of 10 runs > 89 %; real robot 22 / 24",
+    },
+    "tmaze-fig6": {"solve-maze": "mean 50 % (± 31 %), best 93 %, 3 of 10 runs ≥ 80 %"},
 }
 PATTERN_NAMES = ("1:0", "3:1", "1:1", "1:3", "0:1")
 
@@ -90,9 +99,10 @@ def node_rows(tree: Tree, res: Resolver) -> list[dict]:
     rows = []
     for name in tree.order():
         spec = tree.nodes[name]
-        if not isinstance(spec, NodeConfig):
-            st = res.status(name)
-            rows.append({"node": name, "kind": st.kind, "detail": st.detail})
+        st = res.status(name)
+        if not isinstance(spec, NodeConfig) or st.state != DONE:  # preprogrammed, or still to be evolved
+            state = "" if st.state == DONE else f"{st.state}: "
+            rows.append({"node": name, "kind": getattr(spec, "kind", st.kind), "detail": state + st.detail})
             continue
         r = read_result(tree, name)
         runs = r["posteval"]["runs"]
@@ -212,16 +222,25 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
                   "JBotEvolver run the opposite, docs/simulator.md):\n")  # fmt: skip
         md.extend(f"- `{node}`: {', '.join(f'`{k}: {v}`' for k, v in opts.items())}" for node, opts in dev.items())
         md.append("")
-    shares = {r["node"]: child_shares(tree, res, r["node"]) for r in rows if r["kind"] == "evolved-arbitrator"}
+    shares = {r["node"]: child_shares(tree, res, r["node"]) for r in rows if r["kind"] == "evolved-arbitrator"
+              and "best" in r}  # fmt: skip
     if shares:
         md.append("Share of control cycles each child held (each arbitrator's selected controller, 10 samples per "
                   "configuration of its own task):\n")  # fmt: skip
         md.extend(f"- {n}: " + ", ".join(f"{c} {pct(v)}" for c, v in sh.items()) for n, sh in shares.items())
         md.append("")
     evolved = {r["node"]: r["history"] for r in rows if "history" in r}
-    plots.fitness_trajectories(evolved, images / f"{name}-fitness.png")
-    plots.boxplot({r["node"]: r["rates"] * 100 for r in rows if "rates" in r}, images / f"{name}-solve-rates.png",
-                  "solve rate of each run (%)", f"{name}: post-evaluation, every run")  # fmt: skip
+    if evolved:
+        plots.fitness_trajectories(evolved, images / f"{name}-fitness.png")
+        plots.boxplot({r["node"]: r["rates"] * 100 for r in rows if "rates" in r}, images / f"{name}-solve-rates.png",
+                      "solve rate of each run (%)", f"{name}: post-evaluation, every run")  # fmt: skip
+    if any("best" not in r and r["kind"].startswith("evolved") for r in rows):
+        md.append("The tree is still being evolved; its root's outcomes follow when every node is done.\n")
+        if evolved:
+            md.append(f"![fitness trajectories]({images.name}/{name}-fitness.png)\n")
+            md.append(f"![post-evaluation of every run]({images.name}/{name}-solve-rates.png)\n")
+        return {"rows": [{k: v for k, v in r.items() if k not in ("history", "rates", "fits")} for r in rows],
+                "child_shares": shares, "deviations": dev}  # fmt: skip
     spec = tree.nodes[tree.root]
     n_cfg = len(spec.make_task().posteval_configs)
     subject, batch, ev = root_outcomes(tree, res, record=(min(4, n_cfg) - 1) * spec.posteval.samples + 1)
