@@ -180,3 +180,38 @@ def test_offboard_ends_when_the_virtual_epuck_reports_the_episodes_end(tmp_path)
     o = outcome(p)
     assert o["speeds"] == [0, 0] and o["status"] == ended["status"]
     assert int(said.split(" cycles")[0].split()[-1]) - ended["cycles"] in (0, 1)
+
+
+@pytest.mark.parametrize("task", ["turn-left", "exit-room", "return-to-room"])
+def test_the_virtual_epucks_ir_reads_what_the_simulator_reads_at_the_same_pose(task):
+    """Noise off, at each sample's start pose: the raw values the virtual robot reports, turned into inputs as
+    the robot's runner turns them (hevo.controller.robot_io), against the batched simulator's inputs (the same
+    ray casts and tables, JBotEvolver's under its rules).  They differ only by the robot's integer raw value:
+    the avg row is not monotone at its far end (8.75 at 11 cm, 9.41 at 12 cm), so every input below 0.12
+    comes back as raw 9, input 0, on the real robot as here.  With noise on they differ from sample to sample."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from hevo.controller.preprogrammed import MoveForward
+    from hevo.controller.program import compile_program
+    from hevo.controller.robot_io import ir_input, ir_inverse
+    from hevo.epuck import IR_INDEX
+    from hevo.robot.virtual import VirtualEpuck
+    from hevo.sim.kernel import simulate
+
+    still = compile_program(MoveForward(speed=0.5).node("still"))
+    diffs, noisy = [], []
+    for cfg in range(4):
+        robot = VirtualEpuck.for_task(task, seed=3, config=cfg)
+        quiet = replace(robot.params, ir_noise=False, wheel_noise=0.0)
+        _, rec = simulate(np.zeros((1, 0)), robot.batch, program=still, steps=1, params=quiet, record=1)
+        inv = ir_inverse(robot.table)
+        for params, out in ((quiet, diffs), (robot.params, noisy)):
+            robot.params = params
+            raw = robot.prox()
+            got = np.array([ir_input(inv, raw[k]) / 4096 for k in IR_INDEX])
+            out.append(np.abs(got - rec.sensors[0, 0, :4]))
+    diffs = np.concatenate(diffs)
+    assert diffs.max() <= 0.12 and diffs.mean() <= 0.02, diffs
+    assert not np.allclose(np.concatenate(noisy), diffs)  # ir_noise on: the tables' noise

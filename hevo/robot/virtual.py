@@ -32,7 +32,7 @@ import pymunk
 from hevo.epuck import IR_DEG, IR_INDEX, STEP_M
 from hevo.evaluate import keyed
 from hevo.sim.params import SimParams
-from hevo.sim.tables import IRTable, default_ir_table, ir_raw, raw_to_input
+from hevo.sim.tables import IRTable, default_ir_table, ir_raw, ir_raw_jbot, raw_to_input
 from hevo.sim.world import AXLE, DT, REGION_ADVANCE, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS, SampleBatch
 from hevo.tasks import TASKS
 
@@ -191,12 +191,15 @@ class VirtualEpuck:
                     vals.append(0.0)
                     continue
                 d_cm = q.alpha * self.params.ir_range * 100
-                raw = ir_raw(t.distances_cm, t.ref[row], t.std[row], d_cm, self.rng.standard_normal())
+                z = self.rng.standard_normal() if self.params.ir_noise else 0.0  # the kernel's switches
+                table_raw = ir_raw_jbot if self.params.jbot_sensors else ir_raw
+                raw = table_raw(t.distances_cm, t.ref[row], t.std[row], d_cm, z)
                 vals.append(raw_to_input(t.distances_cm, t.avg, raw * gain))
             v = float(np.mean(sorted(vals, reverse=True)[:4]))
             # the calibrated raw value the robot reports: the avg row at the distance this reading stands for
             d = t.distances_cm[-1] * (1 - v)
-            out.append(int(round(np.interp(d, t.distances_cm, t.avg))) if v > 0 else int(self.rng.integers(0, 6)))
+            floor = int(self.rng.integers(0, 6)) if self.params.ir_noise else 0  # what a robot reads of nothing
+            out.append(int(round(np.interp(d, t.distances_cm, t.avg))) if v > 0 else floor)
         return out
 
     def near(self) -> bool:
