@@ -37,8 +37,9 @@ MAX_EPISODES = 1_000_000  # population x samples of one generation (about 0.2 GB
 
 
 class Evolution(_Strict):
-    """The paper's EA (docs/controller.md)."""
+    """The paper's EA (docs/controller.md), or CMA-ES over the same genome (hevo/strategy.py)."""
 
+    algorithm: Literal["ga", "cmaes"] = "ga"  # elites and mutation_* are the GA's; init_sd is CMA-ES's step size
     generations: int = Field(100, ge=1, le=1_000_000)
     runs: int = Field(10, ge=1, le=1000)
     population: int = Field(100, ge=2, le=100_000)
@@ -222,6 +223,8 @@ class NodeConfig(_Strict):
         else:
             d["sensors"]["ir_table"] = _file_digest(d["sensors"]["ir_table"])
         d["evolution"] = {k: v for k, v in d["evolution"].items() if k not in ("generations", "runs")}
+        if d["evolution"]["algorithm"] == "ga":
+            d["evolution"].pop("algorithm")  # keeps the digests of results evolved before strategies existed
         d.pop("posteval")
         if d["start_from"] is None:
             d.pop("start_from")  # keeps the digests of results evolved before incremental evolution existed

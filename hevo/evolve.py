@@ -25,7 +25,7 @@ import zipfile
 import zlib
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -34,13 +34,14 @@ from hevo import __version__
 from hevo.config import ConfigError, NodeConfig
 from hevo.evaluate import GA, INIT, Subject, evaluate, generation_samples, keyed
 from hevo.files import atomic_write, pid_alive
-from hevo.ga import initial_population, next_generation, seeded_population
+from hevo.strategy import strategy_for
 
 HISTORY_FIELDS = ("best", "mean", "worst", "steps", "seconds")
 # what np.load raises on damaged bytes (a flipped zip header asks for an unknown zip version or an encryption
 # password: NotImplementedError and RuntimeError), beside CheckpointError's own checks
 UNREADABLE = (OSError, ValueError, TypeError, OverflowError, EOFError, KeyError, IndexError, RuntimeError,
               zipfile.BadZipFile, zlib.error, struct.error)  # fmt: skip
+STRATEGY = "strategy_"  # prefix of the keys holding a strategy's state beyond its population (hevo/strategy.py)
 CHECKPOINT_KEYS = ("generation", "population", "best_genome", "best_fitness", *(f"history_{k}" for k in HISTORY_FIELDS))
 
 
@@ -121,6 +122,7 @@ class RunState:
     best_genome: np.ndarray  # best of the last finished generation
     best_fitness: float
     history: dict[str, np.ndarray]
+    strategy: dict[str, np.ndarray] = field(default_factory=dict)  # the strategy's state beyond the population
 
     def arrays(self) -> dict[str, np.ndarray]:
         return dict(
@@ -129,7 +131,11 @@ class RunState:
             best_genome=np.asarray(self.best_genome, dtype=np.float64),
             best_fitness=np.float64(self.best_fitness),
             **{f"history_{k}": np.asarray(self.history[k], dtype=np.float64) for k in HISTORY_FIELDS},
+            **{f"{STRATEGY}{k}": v for k, v in self.strategy.items()},
         )
+
+    def strategy_state(self) -> dict[str, np.ndarray]:
+        return {"population": self.population, **self.strategy}
 
     def save(self, path: Path) -> None:
         arrays = self.arrays()
@@ -154,10 +160,12 @@ class RunState:
                     best_genome=np.asarray(z["best_genome"], dtype=np.float64),
                     best_fitness=float(z["best_fitness"]),
                     history={k: np.asarray(z[f"history_{k}"], dtype=np.float64) for k in HISTORY_FIELDS},
+                    strategy={k.removeprefix(STRATEGY): z[k] for k in z.files if k.startswith(STRATEGY)},
                 )
                 # hevo 0.2 on: a digest of the content, so an edited value is not trusted (zip's CRC catches
                 # damaged bytes, not a rewritten file); older checkpoints have none and are checked as before
-                if "digest" in z.files and str(z["digest"]) != _digest({k: z[k] for k in CHECKPOINT_KEYS}):
+                keys = [*CHECKPOINT_KEYS, *(k for k in z.files if k.startswith(STRATEGY))]
+                if "digest" in z.files and str(z["digest"]) != _digest({k: z[k] for k in keys}):
                     raise CheckpointError(f"{path}: its content does not match its digest (edited or rewritten)")
         except CheckpointError:
             raise
@@ -248,30 +256,21 @@ def evolve_run(subject: Subject, run: int, out: Path, progress: Progress | None 
     d.mkdir(parents=True, exist_ok=True)
     remove_orphans(d)
     ckpt = d / "checkpoint.npz"
+    strategy = strategy_for(ev)
     state = load_run(out, run, ev.population, subject.genome_length)
     if state is None:
-        rng = np.random.default_rng(keyed(ev.seed, INIT, run))
-        if subject.start is None:
-            pop = initial_population(rng, ev.population, subject.genome_length, ev.init_sd)
-        else:
-            pop = seeded_population(rng, subject.start, ev.population, ev.mutation_rate, ev.mutation_sd)
-        state = RunState(0, pop, pop[0].copy(), float("-inf"), {k: np.zeros(0) for k in HISTORY_FIELDS})
+        st = strategy.init(np.random.default_rng(keyed(ev.seed, INIT, run)), subject.genome_length, subject.start)
+        pop = st.pop("population")
+        state = RunState(0, pop, pop[0].copy(), float("-inf"), {k: np.zeros(0) for k in HISTORY_FIELDS}, st)
     while state.generation < ev.generations:
         g = state.generation
         t0 = time.perf_counter()
         batch = generation_samples(subject, run, g)
-        result = evaluate(subject, state.population, batch)
+        pop = strategy.ask(state.strategy_state())
+        result = evaluate(subject, pop, batch)
         fit = result.fitness.mean(axis=1)
-        rng = np.random.default_rng(keyed(ev.seed, GA, run, g))
         best = int(np.argmax(fit))
-        new_pop = next_generation(
-            state.population,
-            fit,
-            rng,
-            elites=ev.elites,
-            mutation_rate=ev.mutation_rate,
-            mutation_sd=ev.mutation_sd,
-        )
+        st = strategy.tell(state.strategy_state(), fit, np.random.default_rng(keyed(ev.seed, GA, run, g)))
         dt = time.perf_counter() - t0
         row = {
             "best": fit[best],
@@ -282,10 +281,11 @@ def evolve_run(subject: Subject, run: int, out: Path, progress: Progress | None 
         }
         state = RunState(
             generation=g + 1,
-            population=new_pop,
-            best_genome=state.population[best].copy(),
+            population=st.pop("population"),
+            best_genome=pop[best].copy(),
             best_fitness=float(fit[best]),
             history={k: np.append(state.history[k], row[k]) for k in HISTORY_FIELDS},
+            strategy=st,
         )
         state.save(ckpt)
         atomic_write(d / "history.csv", state.history_csv())

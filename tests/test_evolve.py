@@ -31,10 +31,14 @@ posteval: {{samples: 4}}
 """
 
 
-def small_node(tmp_path, gens=4):
+def small_node(tmp_path, gens=4, algorithm="ga"):
     p = tmp_path / "tl.yaml"
-    p.write_text(SMALL.format(gens=gens))
+    text = SMALL.format(gens=gens)
+    p.write_text(text if algorithm == "ga" else text.replace("seed: 7}", f"seed: 7, algorithm: {algorithm}}}"))
     return load_node(p), p
+
+
+ALGORITHMS = pytest.mark.parametrize("algorithm", ["ga", "cmaes"])
 
 
 def test_kernel_results_do_not_depend_on_threads(tmp_path):
@@ -50,8 +54,9 @@ def test_kernel_results_do_not_depend_on_threads(tmp_path):
     assert np.array_equal(a.fitness, b.fitness) and np.array_equal(a.outcomes.steps, b.outcomes.steps)
 
 
-def test_same_seed_same_run_at_1_and_2_threads(tmp_path):
-    node, _ = small_node(tmp_path, gens=3)
+@ALGORITHMS
+def test_same_seed_same_run_at_1_and_2_threads(tmp_path, algorithm):
+    node, _ = small_node(tmp_path, gens=3, algorithm=algorithm)
     states = []
     for threads in (1, 2):
         numba.set_num_threads(threads)
@@ -63,8 +68,9 @@ def test_same_seed_same_run_at_1_and_2_threads(tmp_path):
     assert np.array_equal(states[0].history["best"], states[1].history["best"])
 
 
-def test_resume_from_checkpoint_equals_uninterrupted(tmp_path):
-    node, _ = small_node(tmp_path, gens=4)
+@ALGORITHMS
+def test_resume_from_checkpoint_equals_uninterrupted(tmp_path, algorithm):
+    node, _ = small_node(tmp_path, gens=4, algorithm=algorithm)
     full = tmp_path / "full"
     prepare_output(node, full)
     a = evolve_run(Subject.primitive(node), 0, full)
@@ -79,9 +85,10 @@ def test_resume_from_checkpoint_equals_uninterrupted(tmp_path):
     assert (part / "run-00" / "history.csv").read_text().count("\n") == 5
 
 
-def test_kill_9_and_resume_equals_uninterrupted(tmp_path):
+@ALGORITHMS
+def test_kill_9_and_resume_equals_uninterrupted(tmp_path, algorithm):
     """A real `hevo evolve` process killed with SIGKILL mid-run, then resumed by the same command."""
-    _, cfg = small_node(tmp_path, gens=40)
+    _, cfg = small_node(tmp_path, gens=40, algorithm=algorithm)
     cmd = [sys.executable, "-m", "hevo.cli", "evolve", str(cfg), "--generations", "40"]
     ref = tmp_path / "ref"
     subprocess.run([*cmd, "--out", str(ref)], check=True, capture_output=True)
@@ -101,6 +108,7 @@ def test_kill_9_and_resume_equals_uninterrupted(tmp_path):
     a, b = RunState.load(ref / "run-00" / "checkpoint.npz"), RunState.load(ckpt)
     assert b.generation == 40
     assert np.array_equal(a.population, b.population) and np.array_equal(a.best_genome, b.best_genome)
+    assert np.array_equal(a.history["best"], b.history["best"])
     assert not list(out.rglob(".*tmp*")), "no temporary files are left behind"
 
 
