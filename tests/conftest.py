@@ -103,6 +103,7 @@ def outcomes(n: int | None = None, **kw) -> Outcomes:
         phase_steps=np.zeros((n, MAX_PHASES), int), phase_min_dist=np.full((n, MAX_PHASES), np.nan),
         phase_valid=np.zeros((n, MAX_PHASES), int), phase_invalid=np.zeros((n, MAX_PHASES), int),
         cleaned=np.zeros(n, int), crossings=np.zeros(n, int), doors_opened=np.zeros(n, int),
+        final_xy=np.zeros((n, 2)),
     )  # fmt: skip
     base.update({k: np.asarray(v) for k, v in kw.items()})
     return Outcomes(**base)

@@ -9,8 +9,8 @@ from conftest import QUIET, constant_genome, outcomes, run_one
 from hevo.evaluate import keyed
 from hevo.sim.world import COLLIDED, REACHED_GOAL, ROBOT_RADIUS, TIME_EXPIRED, WRONG_WAY
 from hevo.tasks import TASKS
-from hevo.tasks.fitness import f_exit_room, f_maze
-from hevo.tasks.maze import first_turn, load_maze, shipped_mazes, turns_beside_straight_way
+from hevo.tasks.fitness import f_exit_room, f_maze, path_progress
+from hevo.tasks.maze import WALL, first_turn, load_maze, shipped_mazes, turns_beside_straight_way
 
 
 def test_f_maze_cases():
@@ -20,6 +20,23 @@ def test_f_maze_cases():
     )  # fmt: skip
     f = f_maze(out, np.full(4, 1.2), 1000)
     assert f == pytest.approx([1.75, (1.2 - 0.6) / 3.6, (1.2 - 0.3) / 3.6, 0.0])
+    # JBotEvolver's: the arrival cycle counted from 0, progress / 3 on failure, the progress when time expired
+    progress = np.array([1.0, 0.5, 0.25, 0.1])
+    assert f_maze(out, np.full(4, 1.2), 1000, progress) == pytest.approx([1.751, 0.5 / 3, 0.25 / 3, 0.1])
+
+
+def test_path_progress_as_jbotevolver_measures_it():
+    # an L-shaped path of three squares 0.3 m apart: 0.6 m long along the squares
+    path = np.array([[[0.0, 0.0], [0.0, 0.3], [0.3, 0.3]]] * 4 + [[[0.0, 0.0], [0.0, 0.3], [np.nan, np.nan]]])
+    at = np.array([[0.0, 0.0], [0.0, 0.25], [0.3, 0.3], [0.3, 0.0], [0.0, 0.1]])
+    got = path_progress(at, path)
+    # at the start: nearest square 0, scored from square 1 (0.3 to go from there + 0.3 to reach it) -> 0;
+    # at (0, 0.25): nearest square 1, scored from square 2: 0 + hypot(0.3, 0.05);
+    # on the destination: 1; at (0.3, 0): squares 0 and 2 equally near, the first taken, so scored from square 1
+    # (0.3 to go from there + hypot(0.3, 0.3) to reach it);
+    # a two-square path (NaN-padded), at (0, 0.1): from its destination, 0.2 away of 0.3
+    want = [0.0, (0.6 - np.hypot(0.3, 0.05)) / 0.6, 1.0, (0.6 - 0.3 - np.hypot(0.3, 0.3)) / 0.6, (0.3 - 0.2) / 0.3]
+    assert got == pytest.approx(want)
 
 
 def test_f_exit_room_cases():
@@ -70,7 +87,15 @@ def test_driving_straight_up_the_corridor_reaches_no_goal_in_the_t_maze():
     p = replace(QUIET, end_on_collision=True)
     out, _ = run_one(constant_genome(0.95, 0.95), b, steps=1000, params=p)
     assert out.status[0] == COLLIDED
-    assert t.fitness(out, b, 1000)[0] == pytest.approx((b.goal_dist[0] - out.final_dist[0]) / (3 * b.goal_dist[0]))
+    # JBotEvolver's f_maze along path 0 (cells (0,-5) up to (0,-1), right to (3,-1), up to (3,1)): 9 cells long;
+    # the robot stopped below the junction's top wall, nearest the junction cell, so it is scored from the next
+    # cell on, 4 cells from the end
+    s, (x, y) = b.cell[0], out.final_xy[0]
+    assert x == pytest.approx(0.0, abs=1e-6) and y == pytest.approx(-s / 2 - WALL / 2 - ROBOT_RADIUS, abs=0.01)
+    progress = (9 * s - (4 * s + np.hypot(x - s, y + s))) / (9 * s)
+    assert t.fitness(out, b, 1000)[0] == pytest.approx(progress / 3)
+    hevo01 = TASKS["solve-maze"](t.Opts(rules="hevo-0.1"))  # the straight distance to the destination
+    assert hevo01.fitness(out, b, 1000)[0] == pytest.approx((b.goal_dist[0] - out.final_dist[0]) / (3 * b.goal_dist[0]))
 
 
 def test_leaving_the_path_is_a_wrong_way():

@@ -258,7 +258,7 @@ def _one(batch: SampleBatch, s: int) -> SampleBatch:
     nx, ny = batch.region_shape[s]
     g0 = batch.region_start[s]
     one = {f: getattr(batch, f)[s : s + 1] for f in ("start", "goal", "goal_dist", "region_geom", "region_shape",
-           "region_outside", "ir_rows", "ir_offsets", "cell")}  # fmt: skip
+           "region_outside", "ir_rows", "ir_offsets", "cell", "path")}  # fmt: skip
     return SampleBatch(
         rects=batch.rects[r0:r1], rect_start=np.array([0, r1 - r0]), lights=batch.lights[l0:l1],
         light_start=np.array([0, l1 - l0]), region_start=np.array([0]),

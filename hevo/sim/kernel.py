@@ -264,7 +264,7 @@ def run_kernel(
     fixed, fnodes, flinks, fparams, frates, flut, f_nh, f_no,
     dist_cm, avg, ref, std, ldist, lref, lstd, p,
     out_steps, out_status, out_final, out_min, out_coll, out_phase, ph_steps, ph_min, ph_valid, ph_invalid,
-    out_clean, out_cross, out_doors, traj, sens_log, leaf_log,
+    out_clean, out_cross, out_doors, out_xy, traj, sens_log, leaf_log,
 ):  # fmt: skip
     """Run every episode e = (genome ep_genome[e], sample ep_sample[e]) to its end, the controller being the
     compiled program (`hevo.controller.program`) with the genome written at `evo_off` — or, when `fixed`, its quantised
@@ -625,6 +625,8 @@ def run_kernel(
         out_steps[e] = t_used
         out_status[e] = status
         out_final[e] = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
+        out_xy[e, 0] = x
+        out_xy[e, 1] = y
         out_min[e] = dmin
         out_coll[e] = n_coll
         out_phase[e] = phase
@@ -693,6 +695,7 @@ def simulate(
         cleaned=np.zeros(n_e, dtype=np.int64),
         crossings=np.zeros(n_e, dtype=np.int64),
         doors_opened=np.zeros(n_e, dtype=np.int64),
+        final_xy=np.zeros((n_e, 2)),
     )
     n_rec = min(record, n_e)
     t_rec = steps if n_rec else 0
@@ -722,7 +725,7 @@ def simulate(
         tab.distances_cm, tab.avg, tab.ref, tab.std, ltab.distances_cm, ltab.ref, ltab.std, params.to_array(),
         out.steps, out.status, out.final_dist, out.min_dist, out.collisions, out.phase, out.phase_steps,
         out.phase_min_dist, out.phase_valid, out.phase_invalid, out.cleaned, out.crossings, out.doors_opened,
-        traj, sens, leaves,
+        out.final_xy, traj, sens, leaves,
     )  # fmt: skip
     if n_rec:
         for e in range(n_rec):

@@ -32,6 +32,7 @@ class Outcomes:
     cleaned: np.ndarray  # dust spots cleaned
     crossings: np.ndarray  # moves from one room to the other
     doors_opened: np.ndarray  # button presses that opened the doors
+    final_xy: np.ndarray  # (E, 2) where the robot ended (JBotEvolver's path progress, hevo.tasks.fitness)
 
 
 @dataclass

@@ -82,6 +82,7 @@ class SampleBatch:
     seeds: np.ndarray  # (S,) uint64 noise seed
     cfg: np.ndarray  # (S,) environment configuration index
     cell: np.ndarray  # (S,) the sample's maze cell size in m (the region cell's unless the map is finer)
+    path: np.ndarray  # (S, K, 2) centres of the squares of the sample's maze path, start to goal; NaN-padded
 
     @property
     def size(self) -> int:
@@ -122,6 +123,7 @@ class SampleBuilder:
         seed: int,
         cfg: int,
         cell: float | None = None,
+        path: np.ndarray | None = None,
     ) -> None:
         row = dict(locals())
         del row["self"]
@@ -154,6 +156,11 @@ class SampleBuilder:
             region_start[i] = total
             total += r["region_labels"].size
         lights = [r["lights"] for r in rows if r["lights"] is not None and len(r["lights"])]
+        n_path = max([0 if r["path"] is None else len(r["path"]) for r in rows])
+        path = np.full((s, max(n_path, 1), 2), np.nan)
+        for i, r in enumerate(rows):
+            if r["path"] is not None and len(r["path"]):
+                path[i, : len(r["path"])] = r["path"]
         n_events = max([0 if r["dust_events"] is None else len(r["dust_events"]) for r in rows])
         dust = np.full((s, max(n_events, 1), 2), np.nan)
         areas = np.full((s, 2, 4), np.nan)
@@ -203,6 +210,7 @@ class SampleBuilder:
             seeds=np.array([r["seed"] for r in rows], dtype=np.uint64),
             cfg=np.array([r["cfg"] for r in rows], dtype=np.int64),
             cell=np.array([r["region_geom"][2] if r["cell"] is None else r["cell"] for r in rows], dtype=np.float64),
+            path=path,
         )
 
 

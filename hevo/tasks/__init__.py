@@ -17,7 +17,7 @@ from hevo.sim.outcomes import Outcomes
 from hevo.sim.params import SimParams
 from hevo.sim.tables import IRTable, default_ir_table
 from hevo.sim.world import COLLIDED, REACHED_GOAL, SampleBatch, SampleBuilder
-from hevo.tasks.fitness import f_exit_room, f_maze, f_monolithic, f_two_rooms
+from hevo.tasks.fitness import f_exit_room, f_maze, f_monolithic, f_two_rooms, path_progress
 from hevo.tasks.maze import add_maze_sample, load_maze, maze_configs, turns_beside_straight_way
 from hevo.tasks.rescue import PHASES, add_rescue_sample
 from hevo.tasks.room import add_room_sample
@@ -81,7 +81,9 @@ class Options(BaseModel):
     # bumped when a rule of `rules: jbotevolver` changes for this task, so its results evolved before are stale:
     # 2 = goal and forbidden squares in the middle of their cells (hevo.tasks.maze.middle_squares);
     # 3 = the turns start facing up the maze (JBotEvolver's orientation=90, not along the path), and Return to
-    # Room's start on the arm's centre line, never nearer its dead end (TMazeEnvironment)
+    # Room's start on the arm's centre line, never nearer its dead end (TMazeEnvironment);
+    # +1 (MazeOpts 3, turns 4, Return to Room 4, the rescue's maze 3) = f_maze scored along the maze path, as
+    # TMazeEvaluationFunction scored it (hevo.tasks.fitness.path_progress), found running JBotEvolver beside hevo
     rules_revision: ClassVar[int] = 1
 
     def deviations(self) -> dict[str, object]:
@@ -150,10 +152,22 @@ class Task:
 
 class MazeOpts(Options):
     mazes: list[str]
-    rules_revision: ClassVar[int] = 2
+    rules_revision: ClassVar[int] = 3
 
 
-class MazeTask(Task):
+class _MazeFitness:
+    """f_maze: under JBotEvolver's rules scored along the sample's maze path (`SampleBatch.path`), as its
+    TMazeEvaluationFunction scored it; under hevo 0.1's by the straight distance to the destination."""
+
+    opts: Options
+
+    def fitness(self, out: Outcomes, batch: SampleBatch, max_steps: int) -> np.ndarray:
+        jbot = self.opts.rules == "jbotevolver"
+        progress = path_progress(out.final_xy, batch.path[out.sample]) if jbot else None
+        return f_maze(out, batch.goal_dist[out.sample], max_steps, progress)
+
+
+class MazeTask(_MazeFitness, Task):
     """f_maze in JBotEvolver maze files; the sample ends on collision, wrong path or destination."""
 
     mirror: ClassVar[bool] = False
@@ -190,9 +204,6 @@ class MazeTask(Task):
             face_north=self.opts.rules == "jbotevolver" and approach is None,
         )  # fmt: skip
 
-    def fitness(self, out, batch, max_steps):
-        return f_maze(out, batch.goal_dist[out.sample], max_steps)
-
 
 def _maze_opts(defaults: Sequence[str]) -> type[MazeOpts]:
     class Opts(MazeOpts):
@@ -221,7 +232,7 @@ class TurnOpts(_maze_opts(LEFT_TURN_MAZES)):
     # than at a junction with a wall ahead
     side_turn_approach: Range | None = None
     digest_omits_default: ClassVar[tuple[str, ...]] = ("side_turn_approach",)
-    rules_revision: ClassVar[int] = 3
+    rules_revision: ClassVar[int] = 4
 
 
 class TurnLeft(MazeTask):
@@ -356,10 +367,10 @@ class ReturnToRoomOpts(RescueOpts):
     # the arm; both: either, at random; any: a uniform heading (examples/rescue's)
     start_heading: Literal["out", "in", "both", "any"] = "in"
     faithful: ClassVar[tuple[str, ...]] = (*Options.faithful, "start_heading")
-    rules_revision: ClassVar[int] = 3
+    rules_revision: ClassVar[int] = 4
 
 
-class ReturnToRoom(_RescueArena):
+class ReturnToRoom(_MazeFitness, _RescueArena):
     """Paper §5.2.3: from the end of one of the four arms back to the room, the teammate in tow; f_maze with the
     room as destination (4 configurations, one per arm)."""
 
@@ -367,16 +378,14 @@ class ReturnToRoom(_RescueArena):
     Opts = ReturnToRoomOpts
     default_steps = 1000
 
-    def fitness(self, out, batch, max_steps):
-        return f_maze(out, batch.goal_dist[out.sample], max_steps)
-
 
 class RescueMazeOpts(RescueOpts):
     start_depth: Range = [0.0, 0.1]  # m past the door line, up the start corridor
     heading_jitter_deg: float = Field(30.0, ge=0.0, le=180.0)  # about facing up the corridor
+    rules_revision: ClassVar[int] = 3
 
 
-class RescueMaze(_RescueArena):
+class RescueMaze(_MazeFitness, _RescueArena):
     """The rescue's maze phase alone: from just inside the start corridor, the room open behind, to the
     teammate's arm; f_maze (4 configurations, one per light combination).  "Solve Maze" evolved in the maze
     file starts at the start cell's centre; in the whole rescue it is handed the robot here."""
@@ -392,9 +401,6 @@ class RescueMaze(_RescueArena):
             box_side=tuple(o.box_side), three_boxes_above=o.three_boxes_above, start_depth=tuple(o.start_depth),
             heading_jitter_deg=o.heading_jitter_deg, wrong_exits_only=o.rules == "jbotevolver",
         )  # fmt: skip
-
-    def fitness(self, out, batch, max_steps):
-        return f_maze(out, batch.goal_dist[out.sample], max_steps)
 
 
 Rescue.mode = "rescue"

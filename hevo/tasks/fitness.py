@@ -12,18 +12,45 @@ from hevo.sim.outcomes import Outcomes
 from hevo.sim.world import COLLIDED, REACHED_GOAL, WRONG_WAY
 
 
-def f_maze(out: Outcomes, goal_dist: np.ndarray, max_steps: int) -> np.ndarray:
+def f_maze(out: Outcomes, goal_dist: np.ndarray, max_steps: int, progress: np.ndarray | None = None) -> np.ndarray:
     """Paper §5.2.2: 1 + (C-c)/C at the destination; (D-d)/(3D) after a collision or a wrong path, d being the
-    final distance to the destination; 0 when time expired."""
+    final distance to the destination; 0 when time expired.
+
+    With `progress` (per episode, `path_progress`), as JBotEvolver's TMazeEvaluationFunction scored it: D and d
+    measured along the maze path, so a failed sample scores progress / 3; c the cycle in which the robot
+    arrived counted from 0 (the time JBotEvolver's simulator reports); and time expired scores the progress,
+    where the paper's text gives 0.  Without it, the text's cases with d the straight distance to the
+    destination and c the cycles used (hevo 0.1)."""
     c = out.steps
     big_c = float(max_steps)
-    reached = 1.0 + (big_c - c) / big_c
-    failed = (goal_dist - out.final_dist) / (3.0 * goal_dist)
+    if progress is not None:
+        reached, failed, expired = 1.0 + (big_c - (c - 1)) / big_c, progress / 3.0, progress
+    else:
+        reached, failed, expired = 1.0 + (big_c - c) / big_c, (goal_dist - out.final_dist) / (3.0 * goal_dist), 0.0
     return np.where(
         out.status == REACHED_GOAL,
         reached,
-        np.where((out.status == COLLIDED) | (out.status == WRONG_WAY), failed, 0.0),
+        np.where((out.status == COLLIDED) | (out.status == WRONG_WAY), failed, expired),
     )
+
+
+def path_progress(final_xy: np.ndarray, path: np.ndarray) -> np.ndarray:
+    """JBotEvolver's progress along a maze path (TMazeEvaluationFunction.getProgress), per episode.
+
+    `path` (E, K, 2): the centres of the path's squares from the start to the destination, NaN-padded.  Each
+    square's distance to the destination is summed along the path in |dx| + |dy| steps; the robot's remaining
+    distance is that of the square after its nearest one (the nearest itself if it is the destination) plus
+    the straight distance to that square's centre; progress = (D - remaining) / D, D the first square's."""
+    valid = ~np.isnan(path[..., 0])
+    last = valid.sum(axis=1) - 1
+    step = np.abs(np.diff(np.nan_to_num(path), axis=1)).sum(axis=2) * (valid[:, 1:] & valid[:, :-1])
+    to_finish = np.concatenate([np.cumsum(step[:, ::-1], axis=1)[:, ::-1], np.zeros((len(path), 1))], axis=1)
+    dist = np.where(valid, np.hypot(*(path - final_xy[:, None, :]).transpose(2, 0, 1)), np.inf)
+    e = np.arange(len(path))
+    nxt = np.minimum(dist.argmin(axis=1) + 1, last)
+    remaining = to_finish[e, nxt] + dist[e, nxt]
+    total = np.maximum(to_finish[:, 0], 1e-9)
+    return (total - remaining) / total
 
 
 def f_exit_room(out: Outcomes, goal_dist: np.ndarray, max_steps: int) -> np.ndarray:

@@ -348,4 +348,5 @@ def add_maze_sample(
         seed=int(rng.integers(0, 2**63)),
         cfg=cfg,
         cell=s,
+        path=m.cells[list(path)] * s,
     )

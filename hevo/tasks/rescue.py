@@ -148,6 +148,7 @@ def add_rescue_sample(
         start = (px, py, rng.uniform(-np.pi, np.pi))
         labels, waypoints, phase_on_near = layers, [exit_pt, teammate, exit_pt], 1
         goal, goal_dist = exit_pt, float(np.hypot(exit_pt[0] - px, exit_pt[1] - py))
+        route = None  # scored by the phases' waypoints (f_monolithic, f_derived)
     elif mode == "return":
         # at the end of the arm: facing its dead end (JBotEvolver's `inverse` start in the paper's inversetmaze0
         # file, and how the robot meets its teammate in the whole rescue), out of it, either, or any heading.
@@ -170,6 +171,8 @@ def add_rescue_sample(
         labels, waypoints, phase_on_near = layers[2], [exit_pt], -1
         goal, goal_dist = exit_pt, float(np.hypot(exit_pt[0] - px, exit_pt[1] - py))
         lights = np.zeros((0, 2))
+        # JBotEvolver's inverse path, from the arm's end to the start square, on to the door into the room
+        route = np.concatenate([m.cells[list(cells[::-1])] * s, [exit_pt]])
     elif mode == "maze":
         # past the door line by `start_depth`, facing up the start corridor
         px = x_door + rng.uniform(-START_JITTER, START_JITTER)
@@ -180,6 +183,7 @@ def add_rescue_sample(
         labels[gy - lo[1], gx - lo[0]] = REGION_GOAL
         waypoints, phase_on_near = [teammate], -1
         goal, goal_dist = teammate, float(np.hypot(teammate[0] - px, teammate[1] - py))
+        route = m.cells[list(cells)] * s
     else:
         raise ValueError(f"unknown mode {mode!r}")
     geom = ((lo[0] - 0.5) * s, (lo[1] - 0.5) * s, s, s)
@@ -209,4 +213,5 @@ def add_rescue_sample(
         seed=int(rng.integers(0, 2**63)),
         cfg=cfg,
         cell=s,
+        path=route,
     )
