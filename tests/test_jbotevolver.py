@@ -1,7 +1,8 @@
 """hevo's simulator held to JBotEvolver d9539d0, the code the paper ran (tools/jbot_compare.py recorded its side).
 
 The evolved Turn Left, Turn Right and Follow Wall of examples/rescue-fig4 (their genomes as recorded), each in
-every maze of its task, noise and randomisation off on both sides, hevo's IR sensors reading the reference rows
+every maze of its task, and four forward-driving random networks with light inputs in the double T-maze's four
+light configurations; noise and randomisation off on both sides, hevo's sensors reading the table rows
 JBotEvolver's drew.  Where a ray meets an internal end face of JBotEvolver's overlapping wall rectangles, which
 hevo merges (docs/simulator.md, "Deviations from JBotEvolver"), the poses drift by millimetres; elsewhere they
 agree to the 10^-6 m JBotEvolver printed.
@@ -12,37 +13,47 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tools.jbot_compare import CASES, DATA, hevo_episode
+from tools.jbot_compare import DATA, hevo_episode
 
 RECORDED = np.load(DATA)
-EPISODES = [(task, maze) for task, (_, n, _) in CASES.items() for maze in range(n)]
+EPISODES = sorted({k.rsplit("/", 1)[0] for k in RECORDED.files})
 
 
-def _run(task: str, maze: int) -> tuple[dict, dict]:
-    k = f"{task}/{maze}"
-    jb = {f: RECORDED[f"{k}/{f}"] for f in ("poses", "ir", "fitness")}
-    h = hevo_episode(task, maze, RECORDED[f"{k}/genome"], RECORDED[f"{k}/rows"], int(RECORDED[f"{k}/hidden"]),
-                     int(RECORDED[f"{k}/steps"]))  # fmt: skip
+def _run(key: str) -> tuple[dict, dict]:
+    task, _, sample = key.split("/")
+    jb = {f: RECORDED[f"{key}/{f}"] for f in ("poses", "ir", "light", "fitness")}
+    rec = {f: RECORDED[f"{key}/{f}"] for f in ("genome", "rows", "hidden", "steps", "light_rows")}
+    h = hevo_episode(
+        task, int(sample), rec["genome"], rec["rows"], int(rec["hidden"]), int(rec["steps"]), rec["light_rows"]
+    )
     return h, jb
 
 
-@pytest.mark.parametrize("task, maze", EPISODES)
-def test_each_episode_ends_as_in_jbotevolver(task, maze):
-    h, jb = _run(task, maze)
+def test_the_recording_covers_the_primitives_and_the_lights():
+    tasks = {k.split("/")[0] for k in EPISODES}
+    assert tasks == {"turn-left", "turn-right", "follow-wall", "solve-maze"} and len(EPISODES) == 40
+    lit = [k for k in EPISODES if k.startswith("solve-maze") and (RECORDED[f"{k}/light"] > 0).any()]
+    assert len(lit) >= 8, "the light sensors fire in the recorded T-maze episodes"
+
+
+@pytest.mark.parametrize("key", EPISODES)
+def test_each_episode_ends_as_in_jbotevolver(key):
+    h, jb = _run(key)
     assert h["steps"] == len(jb["poses"]), "the episode ends at the same control step"
-    assert h["fitness"] == pytest.approx(
-        float(jb["fitness"]), abs=2e-3
-    )  # f_maze along the path, as TMazeEvaluationFunction
+    # f_maze along the path, as TMazeEvaluationFunction scored it
+    assert h["fitness"] == pytest.approx(float(jb["fitness"]), abs=2e-3)
     assert np.abs(h["poses"][:, :2] - jb["poses"][:, :2]).max() < 5e-3
+    # the light sensors: the cone, the rows, the looks JBotEvolver's ClosePhysicalObjects allows, the latch
+    assert np.abs(h["light"] - jb["light"]).max() < 1e-6
 
 
 def test_most_episodes_agree_step_for_step_to_the_micrometre():
     exact = []
-    for task, maze in EPISODES:
-        h, jb = _run(task, maze)
+    for key in EPISODES:
+        h, jb = _run(key)
         pos = np.abs(h["poses"][:, :2] - jb["poses"][:, :2]).max()
         ir = np.abs(h["ir"] - jb["ir"]).max()
         exact.append(pos < 2e-6 and ir < 2e-6)
         if exact[-1]:
             assert h["fitness"] == pytest.approx(float(jb["fitness"]), abs=1e-4)
-    assert sum(exact) >= 15, f"{sum(exact)} of {len(exact)} episodes identical"
+    assert sum(exact) >= 20, f"{sum(exact)} of {len(exact)} episodes identical"

@@ -6,8 +6,11 @@
 
 Both sides run without noise (JBotEvolver's `noiseenabled=0`, `offsetnoise=0`, its wheel noise compiled out;
 hevo's `ir_noise` and `wheel_noise` off) and without randomised starts or cell sizes, hevo's IR sensors reading
-the reference rows JBotEvolver's drew.  The genomes are the evolved primitives of examples/rescue-fig4, each in
-every maze of its task (docs/simulator.md, "Checked side by side with JBotEvolver").
+the reference rows JBotEvolver's drew (and its light sensors the rows JBotEvolver's drew, through the choice of
+the sample's noise seed).  The genomes: the evolved primitives of examples/rescue-fig4, each in every maze of
+its task; and, for the light sensors, four seeded random networks biased to drive forward (strong weights on
+the light inputs) in the four light configurations of the double T-maze (docs/simulator.md, "Checked side by
+side with JBotEvolver").
 """
 
 from __future__ import annotations
@@ -24,26 +27,65 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "jbotevolver-d9539d0.npz"
-INPUTS = ["ir_front_right", "ir_right", "ir_left", "ir_front_left"]
+IR = ["ir_front_right", "ir_right", "ir_left", "ir_front_left"]
+LIGHT_SENSOR = """,EpuckLightSensor=(classname=simulation.robot.sensors.EpuckLightSensor,id=2,numbersensors=2,\
+orientation=0,angle=45,range=0.1,fixedvalue=15)"""
+LIGHT_INPUT = ",EpuckLightNNInput=(classname=evolutionaryrobotics.neuralnetworks.inputs.EpuckLightNNInput,id=2)"
 # JBotEvolver's configuration of the paper's primitives (conf_examples/left_primitive.conf at eb1d9fc), noise off
 CONF = """\
 --robots classname=simulation.robot.Epuck,numberofrobots=1,orientation=90,radius=0.0375,distancewheels=0.053,\
 sensors=(EpuckIRSensor=(classname=simulation.robot.sensors.EpuckIRSensor,id=1,angle=70,numberofsensors=4,\
-offsetnoise=0,fixedsensor=1,numberofrays=7,randomizedreferences=0,cutoffangle=45,noiseenabled=0)),\
+offsetnoise=0,fixedsensor=1,numberofrays=7,randomizedreferences=0,cutoffangle=45,noiseenabled=0){light_sensor}),\
 actuators=(TwoWheelActuator=(classname=simulation.robot.actuators.TwoWheelActuator,id=1,maxspeed=0.1))
 --controllers classname=evolutionaryrobotics.neuralnetworks.NeuralNetworkController,\
 network=(classname=evolutionaryrobotics.neuralnetworks.CTRNNMultilayer,hiddennodes={hidden},\
-inputs=(EpuckIRNNInput=(classname=evolutionaryrobotics.neuralnetworks.inputs.EpuckIRNNInput,id=1)),\
+inputs=(EpuckIRNNInput=(classname=evolutionaryrobotics.neuralnetworks.inputs.EpuckIRNNInput,id=1){light_input}),\
 outputs=(TwoWheelNNOutput=(classname=evolutionaryrobotics.neuralnetworks.outputs.TwoWheelNNOutput,id=1)))
 --evaluation classname=evolutionaryrobotics.evaluationfunctions.TMazeEvaluationFunction,maxsteps={steps},\
 dieonforbidden=1
 --environment classname=simulation.environment.TMazeEnvironment,mazename={maze},numberofmazes={n},\
-numberofdifferentsamples=1,teleport=1,forbiddenarea=4,steps={steps},mirror={mirror},randomizeorientation=0,\
+numberofdifferentsamples={paths},teleport=1,forbiddenarea=4,steps={steps},mirror={mirror},randomizeorientation=0,\
 randomizex=0,randomizey=0,widthchange=0
 --population classname=evolutionaryrobotics.populations.MuLambdaPopulation
 """
-# task, JBotEvolver's maze file stem and count, mirrored
-CASES = {"turn-left": ("leftturn", 10, 0), "turn-right": ("leftturn", 10, 1), "follow-wall": ("corridor", 4, 0)}
+# task: JBotEvolver's maze file stem, how many files, paths per file (a sample k is path k % paths of file
+# k // paths), mirrored, the light sensors
+CASES = {
+    "turn-left": ("leftturn", 10, 1, 0, False),
+    "turn-right": ("leftturn", 10, 1, 1, False),
+    "follow-wall": ("corridor", 4, 1, 0, False),
+    "solve-maze": ("tmaze", 1, 4, 0, True),
+}
+
+
+def samples(task: str) -> int:
+    return CASES[task][1] * CASES[task][2]
+
+
+def light_genomes(n: int = 4, hidden: int = 3) -> list[np.ndarray]:
+    """Networks of 4 IR + 2 light inputs that drive forward (output biases 2.5) and swerve on the lights
+    (weights of +-8 from the light inputs): they pass the T-maze's lights, so the light sensors are exercised."""
+    rng = np.random.default_rng(5)
+    out = []
+    for _ in range(n):
+        g = rng.normal(0.0, 1.0, (6 + 1) * hidden + hidden * hidden + (hidden + 1) * 2 + hidden)
+        g[-2:] = 2.5
+        for i in range(hidden):
+            g[i * 6 + 4], g[i * 6 + 5] = 8 * rng.choice([-1, 1]), 8 * rng.choice([-1, 1])
+        out.append(g)
+    return out
+
+
+def light_seed(rows) -> int:
+    """A noise seed whose episode stream draws these light-table rows for the two light sensors first, as
+    hevo/sim/kernel.py draws them (noise off, nothing else of the episode depends on the seed)."""
+    from hevo.sim.rng import uniform
+
+    for seed in range(1, 10_000):
+        st = np.array([seed], dtype=np.uint64)
+        if [min(int(uniform(st) * 2), 1) for _ in range(2)] == list(rows):
+            return seed
+    raise RuntimeError(f"no seed draws light rows {rows}")
 
 
 class Midpoints:
@@ -59,43 +101,51 @@ class Midpoints:
         return a[0] if size is None else np.full(size, a[0])
 
 
-def hevo_episode(task: str, maze: int, genome: np.ndarray, rows, hidden: int, steps: int) -> dict:
-    """hevo's run of JBotEvolver's sample `maze` (path 0 of the task's maze `maze`): poses (T, 3) after each
-    step, IR readings (T, 4), steps, status and fitness."""
+def hevo_episode(task: str, maze: int, genome: np.ndarray, rows, hidden: int, steps: int, light_rows=None) -> dict:
+    """hevo's run of JBotEvolver's sample `maze` (see CASES): poses (T, 3) after each step, IR readings (T, 4),
+    light readings (T, 2), steps, status and fitness."""
     from hevo.config import NodeConfig
     from hevo.evaluate import Subject
     from hevo.sim.kernel import simulate
     from hevo.sim.world import SampleBuilder
 
-    node = NodeConfig.model_validate({"name": "side", "task": task, "inputs": INPUTS, "hidden": hidden,
+    lights = CASES[task][4]
+    inputs = IR + (["light_left", "light_right"] if lights else [])
+    node = NodeConfig.model_validate({"name": "side", "task": task, "inputs": inputs, "hidden": hidden,
                                       "steps": steps, "evolution": {"samples": 1}})  # fmt: skip
     sub = Subject.primitive(node)
-    cfg = [k for k, c in enumerate(sub.task.configs) if c.path == 0][maze]
+    paths = CASES[task][2]
+    cfg = [k for k, c in enumerate(sub.task.configs) if c.path < paths][maze]
     b = SampleBuilder()
     sub.task._add(b, Midpoints(), cfg, 4)
     batch = b.build()
     batch.ir_rows[0], batch.ir_offsets[0] = rows, 0.0
+    if lights:
+        batch.seeds[0] = light_seed(light_rows)
     params = replace(sub.task.sim_params(), ir_noise=False, wheel_noise=0.0)
     out, rec = simulate(np.asarray(genome)[None], batch, program=sub.program, steps=steps, params=params, record=1)
     n = int(out.steps[0])
-    return {"poses": rec.poses[0, :n], "ir": rec.sensors[0, :n, :4], "steps": n, "status": int(out.status[0]),
-            "fitness": float(sub.task.fitness(out, batch, steps)[0])}  # fmt: skip
+    return {"poses": rec.poses[0, :n], "ir": rec.sensors[0, :n, :4], "light": rec.sensors[0, :n, 4:6], "steps": n,
+            "status": int(out.status[0]), "fitness": float(sub.task.fitness(out, batch, steps)[0])}  # fmt: skip
 
 
 def jbot_episode(jbot: Path, task: str, maze: int, genome: np.ndarray, hidden: int, steps: int) -> dict:
-    stem, n, mirror = CASES[task]
+    stem, n, paths, mirror, lights = CASES[task]
     with tempfile.TemporaryDirectory() as d:
         conf, gfile = Path(d) / "side.conf", Path(d) / "genome.txt"
-        conf.write_text(CONF.format(hidden=hidden, steps=steps, maze=stem, n=n, mirror=mirror))
+        extra = {"light_sensor": LIGHT_SENSOR, "light_input": LIGHT_INPUT} if lights else {}
+        conf.write_text(CONF.format(hidden=hidden, steps=steps, maze=stem, n=n, paths=paths, mirror=mirror,
+                                    **{"light_sensor": "", "light_input": "", **extra}))  # fmt: skip
         gfile.write_text(",".join(repr(float(v)) for v in genome))
         cp = (jbot / "classpath.txt").read_text().strip()
         res = subprocess.run(["java", "-cp", cp, "SideBySide", str(conf), str(maze), str(gfile)], cwd=jbot,
                              capture_output=True, text=True, timeout=120, check=True)  # fmt: skip
     lines = res.stdout.splitlines()
     rows = [int(v) for v in lines[0].split()[1:]]
-    table = np.array([[float(v) for v in ln.split()] for ln in lines[2:] if ln[:1].isdigit()])
-    return {"rows": np.array(rows), "poses": table[:, 1:4], "ir": table[:, 4:8], "steps": len(table),
-            "fitness": float(table[-1, -1])}  # fmt: skip
+    light_rows = [int(v) for v in lines[1].split()[1:]]
+    table = np.array([[float(v) for v in ln.split()] for ln in lines[3:] if ln[:1].isdigit()])
+    return {"rows": np.array(rows), "light_rows": np.array(light_rows), "poses": table[:, 1:4], "ir": table[:, 4:8],
+            "light": table[:, 8:10], "steps": len(table), "fitness": float(table[-1, -1])}  # fmt: skip
 
 
 def compare(h: dict, j: dict) -> dict:
@@ -103,7 +153,8 @@ def compare(h: dict, j: dict) -> dict:
     dth = np.angle(np.exp(1j * (h["poses"][:m, 2] - j["poses"][:m, 2])))
     return {"steps": (h["steps"], j["steps"]), "fitness": (h["fitness"], j["fitness"]),
             "pos": float(np.abs(h["poses"][:m, :2] - j["poses"][:m, :2]).max()), "heading": float(np.abs(dth).max()),
-            "ir": float(np.abs(h["ir"][:m] - j["ir"][:m]).max())}  # fmt: skip
+            "ir": float(np.abs(h["ir"][:m] - j["ir"][:m]).max()),
+            "light": float(np.abs(h["light"][:m] - j["light"][:m]).max())}  # fmt: skip
 
 
 def main() -> int:
@@ -113,22 +164,28 @@ def main() -> int:
     args = ap.parse_args()
     saved: dict[str, np.ndarray] = {}
     exact = total = 0
-    for task, (_, n, _) in CASES.items():
-        trained = json.loads((ROOT / "examples" / "rescue-fig4" / "trained" / f"{task}.json").read_text())
-        genome, hidden, steps = np.array(trained["genome"]), int(trained["layout"][1]), 300
-        for maze in range(n):
-            j = jbot_episode(args.jbot, task, maze, genome, hidden, steps)
-            h = hevo_episode(task, maze, genome, j["rows"], hidden, steps)
-            c = compare(h, j)
-            total += 1
-            exact += c["pos"] < 2e-6
-            print(f"{task:11s} maze {maze}: steps {c['steps'][0]:3d} / {c['steps'][1]:3d}, fitness "
-                  f"{c['fitness'][0]:.4f} / {c['fitness'][1]:.4f}, max |d position| {c['pos']:.1e} m, "
-                  f"|d heading| {c['heading']:.1e}, |d IR| {c['ir']:.1e}  (hevo / JBotEvolver)")  # fmt: skip
-            key = f"{task}/{maze}"
-            saved.update({f"{key}/genome": genome, f"{key}/rows": j["rows"], f"{key}/poses": j["poses"],
-                          f"{key}/ir": j["ir"], f"{key}/fitness": np.float64(j["fitness"]),
-                          f"{key}/hidden": np.int64(hidden), f"{key}/steps": np.int64(steps)})  # fmt: skip
+    for task in CASES:
+        if CASES[task][4]:
+            genomes, hidden, steps = light_genomes(), 3, 1000
+        else:
+            trained = json.loads((ROOT / "examples" / "rescue-fig4" / "trained" / f"{task}.json").read_text())
+            genomes, hidden, steps = [np.array(trained["genome"])], int(trained["layout"][1]), 300
+        for gi, genome in enumerate(genomes):
+            for maze in range(samples(task)):
+                j = jbot_episode(args.jbot, task, maze, genome, hidden, steps)
+                h = hevo_episode(task, maze, genome, j["rows"], hidden, steps, j["light_rows"])
+                c = compare(h, j)
+                total += 1
+                exact += c["pos"] < 2e-6
+                print(f"{task:11s} genome {gi} sample {maze}: steps {c['steps'][0]:3d} / {c['steps'][1]:3d}, fitness "
+                      f"{c['fitness'][0]:.4f} / {c['fitness'][1]:.4f}, max |d position| {c['pos']:.1e} m, "
+                      f"|d heading| {c['heading']:.1e}, |d IR| {c['ir']:.1e}, |d light| {c['light']:.1e}  "
+                      "(hevo / JBotEvolver)")  # fmt: skip
+                key = f"{task}/{gi}/{maze}"
+                saved.update({f"{key}/genome": genome, f"{key}/rows": j["rows"], f"{key}/light_rows": j["light_rows"],
+                              f"{key}/poses": j["poses"], f"{key}/ir": j["ir"], f"{key}/light": j["light"],
+                              f"{key}/fitness": np.float64(j["fitness"]), f"{key}/hidden": np.int64(hidden),
+                              f"{key}/steps": np.int64(steps)})  # fmt: skip
     print(f"{exact} of {total} episodes agree to the printed 1e-6 m at every step")
     if args.write:
         np.savez_compressed(DATA, **saved)

@@ -90,6 +90,10 @@ N_SENSORS = len(SENSORS)
 DUST0 = SENSORS.index("dust_0")
 BUTTON0 = SENSORS.index("button_left")
 N_RAYS = 7
+# JBotEvolver's ClosePhysicalObjects as EpuckLightSensor's config drives it (range=0.1): a light is due again
+# d / LIGHT_CHECK_SPEED cycles after a look (twice the simulator's 0.5 m/s top speed, per cycle), left out while
+# due later than LIGHT_VISIBLE cycles ahead (range / 0.1 m/s + 5) and back when due within LIGHT_RECHECK
+LIGHT_CHECK_SPEED, LIGHT_VISIBLE, LIGHT_RECHECK = 0.1, 6.0, 1.0
 IR_ANGLES_DEG_ARR = np.array(IR_ANGLES_DEG)
 
 
@@ -174,41 +178,58 @@ def _ir_sensors(
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def _light_boost(ir, k, boost, rng, clamp):
+def _light_boost(ir, k, boost, rng, clamp, noise):
     """A sensed flash also raises a lateral IR reading: (r + (1 - r) * boost) * (1 + 0.1 N), capped at 1 in
-    hevo 0.1's model (JBotEvolver's is not)."""
-    v = (ir[k] + (1.0 - ir[k]) * boost) * (1.0 + 0.1 * normal(rng))
+    hevo 0.1's model (JBotEvolver's is not); N only with the IR noise on."""
+    v = (ir[k] + (1.0 - ir[k]) * boost) * (1.0 + 0.1 * normal(rng) if noise else 1.0)
     ir[k] = min(1.0, v) if clamp else v
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
 def _jbot_lights(x, y, th, lights, l0, n_l, light_state, light_used, lrow, ldist, lref, lstd, cone_cos, rng,
-                 noise, last, reading):  # fmt: skip
+                 noise, last, reading, t, sched, far, spos):  # fmt: skip
     """JBotEvolver's EpuckLightSensor over the lights that are on: sensors at +-90 deg on the body edge, a light
     within 0.14 m and the cone read through the sensor's row of the light table (tables.light_input).  The
     first reading of 1 makes the light ignored from then on, by both sensors.  `last[j]` is what sensor j read
-    of the last light it looked at, as EpuckIRSensor's boost reads it; `reading[j]` its largest reading."""
+    of the last light it looked at, as EpuckIRSensor's boost reads it; `reading[j]` its largest reading.
+
+    A light is looked at only while JBotEvolver's ClosePhysicalObjects lists it (the paper's code, d9539d0):
+    after each look it is due again at t + d / 0.1 m, d its distance from `spos` — the last sensor position the
+    sensor computed, which it computes only for a light that is on, so (0, 0) until then — and a light due
+    later than t + 6 is left out until t + 1 reaches that time (`sched`, `far`).  Lights far from (0, 0), as
+    the T-maze's are, are therefore looked at only every 8-12 cycles until one has been seen on."""
     reach = 0.14
     for j in range(2):
         reading[j] = 0.0
         last[j] = 0.0
     for li in range(n_l):
+        if far[li] and sched[li] <= t + LIGHT_RECHECK:
+            far[li] = False
+    for li in range(n_l):
+        if far[li]:
+            continue
         for j in range(2):
             res = 0.0
-            if light_state[li] == 1 and not light_used[li]:
+            if light_state[li] == 1:
                 a = th + (0.5 * np.pi if j == 0 else -0.5 * np.pi)
                 ca = np.cos(a)
                 sa = np.sin(a)
-                dx = lights[l0 + li, 0] - (x + ROBOT_RADIUS * ca)
-                dy = lights[l0 + li, 1] - (y + ROBOT_RADIUS * sa)
-                d = np.sqrt(dx * dx + dy * dy)
-                if d < reach and (d <= 0.0 or (dx * ca + dy * sa) / d > cone_cos):
-                    z = normal(rng) if noise else 0.0
-                    res = light_input(ldist, lref[lrow[j]], lstd[lrow[j]], d * 100.0, z)
-                    if res == 1.0:
-                        light_used[li] = True
+                spos[0] = x + ROBOT_RADIUS * ca
+                spos[1] = y + ROBOT_RADIUS * sa
+                if not light_used[li]:
+                    dx = lights[l0 + li, 0] - spos[0]
+                    dy = lights[l0 + li, 1] - spos[1]
+                    d = np.sqrt(dx * dx + dy * dy)
+                    if d < reach and (d <= 0.0 or (dx * ca + dy * sa) / d > cone_cos):
+                        z = normal(rng) if noise else 0.0
+                        res = light_input(ldist, lref[lrow[j]], lstd[lrow[j]], d * 100.0, z)
+                        if res == 1.0:
+                            light_used[li] = True
             last[j] = res
             reading[j] = max(reading[j], res)
+        d = np.sqrt((lights[l0 + li, 0] - spos[0]) ** 2 + (lights[l0 + li, 1] - spos[1]) ** 2)
+        sched[li] = t + d / LIGHT_CHECK_SPEED
+        far[li] = sched[li] > t + LIGHT_VISIBLE
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
@@ -338,6 +359,9 @@ def run_kernel(
         n_l = light_start[s + 1] - l0
         light_state = np.zeros(max(n_l, 1), dtype=np.int64)  # 0 dark, 1 flashing, 2 spent
         light_used = np.zeros(max(n_l, 1), dtype=np.bool_)
+        l_sched = np.zeros(max(n_l, 1))  # when JBotEvolver's sensor looks at each light again (_jbot_lights)
+        l_far = np.zeros(max(n_l, 1), dtype=np.bool_)
+        l_spos = np.zeros(2)
         latch = np.zeros(2, dtype=np.int64)
         jbot_sensors = p[P_JBOT_SENSORS] != 0.0
         lrow = np.zeros(2, dtype=np.int64)  # each light sensor's row of the light table, drawn per sample
@@ -410,9 +434,9 @@ def run_kernel(
             if jbot_sensors:
                 # EpuckIRSensor updates before EpuckLightSensor: the boost comes from the light sensors' last step
                 if jb_last[0] > 0.0:
-                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, False)
+                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, False, p[P_IR_NOISE] != 0.0)
                 if jb_last[1] > 0.0:
-                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, False)
+                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, False, p[P_IR_NOISE] != 0.0)
                 for li in range(n_l):
                     inband = abs(y - lights[l0 + li, 1]) < p[P_LIGHT_BAND]
                     if light_state[li] == 0 and inband:
@@ -420,7 +444,7 @@ def run_kernel(
                     elif light_state[li] == 1 and not inband:
                         light_state[li] = 2
                 _jbot_lights(x, y, th, lights, l0, n_l, light_state, light_used, lrow, ldist, lref, lstd, cone_cos,
-                             rng, p[P_IR_NOISE] != 0.0, jb_last, jb_read)  # fmt: skip
+                             rng, p[P_IR_NOISE] != 0.0, jb_last, jb_read, float(t), l_sched, l_far, l_spos)  # fmt: skip
                 for side in range(2):  # EpuckLightSensor's fixedvalue: a reading of 1 held for `light_latch` steps
                     if latch[side] < latch_steps and (jb_prev[side] == 1.0 or jb_read[side] == 1.0):
                         latch[side] += 1
@@ -465,9 +489,9 @@ def run_kernel(
                                 latch[side] = latch_steps
                 # IR index 2 = left lateral, 1 = right lateral
                 if sensed0:
-                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, True)
+                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, True, p[P_IR_NOISE] != 0.0)
                 if sensed1:
-                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, True)
+                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, True, p[P_IR_NOISE] != 0.0)
                 for k in range(4):
                     sv[k] = ir[k]
                 for side in range(2):

@@ -43,11 +43,12 @@ Range = Annotated[list[float], Field(min_length=2, max_length=2), AfterValidator
 SizeRange = Annotated[Range, AfterValidator(_positive)]
 
 # What each `rules` value sets in the simulator.  JBotEvolver's: its EpuckIRSensor and EpuckLightSensor
-# (SimParams.jbot_sensors), the light sensors' cone of +-45 deg (EpuckLightSensor compares the angle with the
-# whole `angle=45` of the configs), the dust and button sensors' cones of +-45 and +-60 deg (PreySensor
-# `angle=90`, WallButtonSensor `angle=120`, halved by LightTypeSensor).  hevo 0.1: SimParams' defaults.
+# (SimParams.jbot_sensors), the light sensors' cone of +-22.5 deg (the configs' `angle=45`, halved by
+# LightTypeSensor at the paper's commit d9539d0; later versions compare the whole angle: measured side by side,
+# tools/jbot_compare.py), the dust and button sensors' cones of +-45 and +-60 deg (PreySensor `angle=90`,
+# WallButtonSensor `angle=120`, halved by LightTypeSensor).  hevo 0.1: SimParams' defaults.
 RULES: dict[str, dict[str, object]] = {
-    "jbotevolver": {"jbot_sensors": True, "light_cone_deg": 45.0, "dust_cone_deg": 45.0, "button_cone_deg": 60.0},
+    "jbotevolver": {"jbot_sensors": True, "light_cone_deg": 22.5, "dust_cone_deg": 45.0, "button_cone_deg": 60.0},
     "hevo-0.1": {},
 }
 
@@ -212,11 +213,17 @@ def _maze_opts(defaults: Sequence[str]) -> type[MazeOpts]:
     return Opts
 
 
+class SolveMazeOpts(_maze_opts(["tmaze0"])):
+    # 4 = the light sensors as the paper's code ran them: a cone of +-22.5 deg, and each light looked at only
+    # when JBotEvolver's ClosePhysicalObjects lists it (hevo/sim/kernel.py _jbot_lights)
+    rules_revision: ClassVar[int] = 4
+
+
 class SolveMaze(MazeTask):
     """The double T-maze with its two rows of flashing lights (paper §5.2.2, Fig. 3)."""
 
     name = "solve-maze"
-    Opts = _maze_opts(["tmaze0"])
+    Opts = SolveMazeOpts
     default_steps = 1000
 
 
@@ -319,7 +326,7 @@ class RescueOpts(Options):
     box_side: SizeRange = [0.05, 0.2]
     three_boxes_above: float = 1.1
     teammate_lag: int = Field(8, ge=1, le=18)  # cycles the teammate trails the robot once found
-    rules_revision: ClassVar[int] = 2
+    rules_revision: ClassVar[int] = 3  # 3: the light sensors of the paper's code (SolveMazeOpts)
 
 
 class _RescueArena(Task):
@@ -382,7 +389,7 @@ class ReturnToRoom(_MazeFitness, _RescueArena):
 class RescueMazeOpts(RescueOpts):
     start_depth: Range = [0.0, 0.1]  # m past the door line, up the start corridor
     heading_jitter_deg: float = Field(30.0, ge=0.0, le=180.0)  # about facing up the corridor
-    rules_revision: ClassVar[int] = 3
+    rules_revision: ClassVar[int] = 4  # 3: f_maze along the path; 4: the light sensors of the paper's code
 
 
 class RescueMaze(_MazeFitness, _RescueArena):

@@ -11,10 +11,12 @@ import simulation.Updatable;
 import simulation.robot.DifferentialDriveRobot;
 import simulation.robot.Robot;
 import simulation.robot.sensors.EpuckIRSensor;
+import simulation.robot.sensors.EpuckLightSensor;
 
 /* hevo's side-by-side runner for JBotEvolver d9539d0 (tools/jbot_compare.py drives it): one sample of a
  * configuration file with one genome.  Prints the IR reference rows the sensors drew, the start pose, then per
- * control step: step, x, y, heading, the four IR readings, the two wheel speeds, collided (0/1), fitness. */
+ * control step: step, x, y, heading, the four IR readings, the two light readings (0 without light sensors), the two
+ * wheel speeds, collided (0/1), fitness. */
 public class SideBySide {
     public static void main(String[] args) throws Exception {
         String[] text = new String(Files.readAllBytes(Paths.get(args[2]))).trim().split(",");
@@ -36,6 +38,15 @@ public class SideBySide {
         refs.setAccessible(true);
         int[] rows = (int[]) refs.get(ir);
         System.out.println("rows " + rows[0] + " " + rows[1] + " " + rows[2] + " " + rows[3]);
+        final EpuckLightSensor light = (EpuckLightSensor) robot.getSensorByType(EpuckLightSensor.class);
+        if (light != null) {
+            java.lang.reflect.Field lrefs = EpuckLightSensor.class.getDeclaredField("chosenReferences");
+            lrefs.setAccessible(true);
+            int[] lrows = (int[]) lrefs.get(light);
+            System.out.println("lightrows " + lrows[0] + " " + lrows[1]);
+        } else {
+            System.out.println("lightrows -1 -1");
+        }
         System.out.println(String.format("start %.6f %.6f %.6f", robot.getPosition().getX(), robot.getPosition().getY(),
                 robot.getOrientation()));
         sim.addCallback(new Updatable() {
@@ -44,6 +55,8 @@ public class SideBySide {
                         robot.getPosition().getX(), robot.getPosition().getY(), robot.getOrientation()));
                 for (int i = 0; i < 4; i++)
                     line.append(String.format(" %.6f", ir.getSensorReading(i)));
+                for (int i = 0; i < 2; i++)
+                    line.append(String.format(" %.6f", light == null ? 0.0 : light.getSensorReading(i)));
                 line.append(String.format(" %.6f %.6f %d %.6f", robot.getLeftWheelSpeed(), robot.getRightWheelSpeed(),
                         robot.isInvolvedInCollison() ? 1 : 0, eval.getFitness()));
                 System.out.println(line);
