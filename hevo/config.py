@@ -36,6 +36,15 @@ class _Strict(BaseModel):
 MAX_EPISODES = 1_000_000  # population x samples of one generation (about 0.2 GB of outcomes)
 
 
+class Novelty(_Strict):
+    """Novelty search as the node's fitness (hevo/novelty.py): final positions, k nearest, an archive."""
+
+    weight: float = Field(1.0, ge=0.0, le=1.0)  # 1: novelty alone; 0.5: half the task's fitness
+    k: int = Field(15, ge=1, le=1000)
+    archive_rate: float = Field(0.05, ge=0.0, le=1.0)  # each genome's behaviour joins the archive so often
+    archive_size: int = Field(5000, ge=1, le=100_000)
+
+
 class Evolution(_Strict):
     """The paper's EA (docs/controller.md), or CMA-ES over the same genome (hevo/strategy.py)."""
 
@@ -49,6 +58,7 @@ class Evolution(_Strict):
     mutation_sd: float = Field(1.0, ge=0.0, le=100.0)
     init_sd: float = Field(2.0, ge=0.0, le=100.0)
     seed: int = Field(0, ge=0, lt=2**63)
+    novelty: Novelty | None = None  # selection by novelty, alone or blended with the task's fitness
 
     @model_validator(mode="after")
     def _elites_fit(self) -> Evolution:
@@ -225,6 +235,8 @@ class NodeConfig(_Strict):
         d["evolution"] = {k: v for k, v in d["evolution"].items() if k not in ("generations", "runs")}
         if d["evolution"]["algorithm"] == "ga":
             d["evolution"].pop("algorithm")  # keeps the digests of results evolved before strategies existed
+        if d["evolution"]["novelty"] is None:
+            d["evolution"].pop("novelty")  # the same for novelty search
         d.pop("posteval")
         if d["start_from"] is None:
             d.pop("start_from")  # keeps the digests of results evolved before incremental evolution existed

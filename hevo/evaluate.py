@@ -20,7 +20,7 @@ from hevo.tasks import Task
 from hevo.tasks.fitness import f_derived
 
 # spawn-key purposes: POSTEVAL selects each node's run, FRESH reports it (never selected on)
-SAMPLES, GA, INIT, POSTEVAL, FRESH = 0, 1, 2, 3, 4
+SAMPLES, GA, INIT, POSTEVAL, FRESH, NOVELTY = 0, 1, 2, 3, 4, 5
 
 
 def keyed(seed: int, *key: int) -> np.random.SeedSequence:

@@ -32,8 +32,9 @@ import numpy as np
 
 from hevo import __version__
 from hevo.config import ConfigError, NodeConfig
-from hevo.evaluate import GA, INIT, Subject, evaluate, generation_samples, keyed
+from hevo.evaluate import GA, INIT, NOVELTY, Subject, evaluate, generation_samples, keyed
 from hevo.files import atomic_write, pid_alive
+from hevo.novelty import behaviours, blend, grow_archive, novelty
 from hevo.strategy import strategy_for
 
 HISTORY_FIELDS = ("best", "mean", "worst", "steps", "seconds")
@@ -41,6 +42,7 @@ HISTORY_FIELDS = ("best", "mean", "worst", "steps", "seconds")
 # password: NotImplementedError and RuntimeError), beside CheckpointError's own checks
 UNREADABLE = (OSError, ValueError, TypeError, OverflowError, EOFError, KeyError, IndexError, RuntimeError,
               zipfile.BadZipFile, zlib.error, struct.error)  # fmt: skip
+ARCHIVE = "novelty_archive"  # the novelty archive's key in a run's state (hevo/novelty.py)
 STRATEGY = "strategy_"  # prefix of the keys holding a strategy's state beyond its population (hevo/strategy.py)
 CHECKPOINT_KEYS = ("generation", "population", "best_genome", "best_fitness", *(f"history_{k}" for k in HISTORY_FIELDS))
 
@@ -270,7 +272,16 @@ def evolve_run(subject: Subject, run: int, out: Path, progress: Progress | None 
         result = evaluate(subject, pop, batch)
         fit = result.fitness.mean(axis=1)
         best = int(np.argmax(fit))
-        st = strategy.tell(state.strategy_state(), fit, np.random.default_rng(keyed(ev.seed, GA, run, g)))
+        score, archive = fit, None
+        if ev.novelty is not None:  # selection by novelty; the run still records the task's fitness
+            bc = behaviours(result.outcomes, len(pop))
+            archive = state.strategy.get(ARCHIVE, np.zeros((0, bc.shape[1])))
+            score = blend(fit, novelty(bc, archive, ev.novelty.k), ev.novelty.weight)
+            archive = grow_archive(archive, bc, np.random.default_rng(keyed(ev.seed, NOVELTY, run, g)),
+                                   ev.novelty.archive_rate, ev.novelty.archive_size)  # fmt: skip
+        st = strategy.tell(state.strategy_state(), score, np.random.default_rng(keyed(ev.seed, GA, run, g)))
+        if archive is not None:
+            st[ARCHIVE] = archive
         dt = time.perf_counter() - t0
         row = {
             "best": fit[best],

@@ -1,4 +1,5 @@
-"""Node algorithms as ask/tell strategies (hevo/strategy.py): the paper's GA unchanged, CMA-ES beside it."""
+"""Node algorithms as ask/tell strategies (hevo/strategy.py): the paper's GA unchanged, CMA-ES beside it; novelty
+search as a fitness option (hevo/novelty.py)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ from hevo.config import ConfigError, load_node
 from hevo.evaluate import GA, INIT, Subject, evaluate, generation_samples, keyed
 from hevo.evolve import CheckpointError, RunState, evolve_run, prepare_output
 from hevo.ga import initial_population, next_generation
+from hevo.novelty import blend, grow_archive, novelty
 from hevo.strategy import CMAES, PaperGA, strategy_for
 
 NODE = """\
@@ -93,3 +95,43 @@ def test_a_damaged_cmaes_state_is_one_clear_error(tmp_path):
     np.savez(ckpt, **{**edited.arrays(), "digest": np.array("0" * 64)})  # edited after its digest
     with pytest.raises(CheckpointError, match="digest"):
         RunState.load(ckpt)
+
+
+def test_novelty_is_the_mean_distance_to_the_k_nearest_others_and_the_archive():
+    bc = np.array([[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]])
+    assert novelty(bc, np.zeros((0, 2)), 1) == pytest.approx([1.0, 1.0, 2.0])
+    assert novelty(bc, np.zeros((0, 2)), 2) == pytest.approx([2.0, 1.5, 2.5])
+    archive = np.array([[3.0, 0.5]])  # beside the third
+    assert novelty(bc, archive, 1) == pytest.approx([1.0, 1.0, 0.5])
+
+
+def test_the_blend_scales_both_scores_and_the_archive_keeps_the_newest():
+    fit, nov = np.array([0.0, 5.0, 10.0]), np.array([4.0, 2.0, 0.0])
+    assert blend(fit, nov, 0.0) == pytest.approx([0.0, 0.5, 1.0])
+    assert blend(fit, nov, 1.0) == pytest.approx([1.0, 0.5, 0.0])
+    assert blend(fit, nov, 0.5) == pytest.approx([0.5, 0.5, 0.5])
+    rows = np.arange(10.0).reshape(5, 2)
+    grown = grow_archive(rows[:3], rows[3:], np.random.default_rng(0), rate=1.0, size=4)
+    assert np.array_equal(grown, rows[1:])  # all added, the oldest dropped
+    assert len(grow_archive(rows, rows, np.random.default_rng(0), rate=0.0, size=100)) == 5
+
+
+def test_novelty_search_resumes_exactly_and_keeps_its_archive_in_the_checkpoint(tmp_path):
+    extra = ", novelty: {weight: 0.5, k: 5, archive_rate: 0.2}"
+    n = node(tmp_path, gens=4, extra=extra)
+    assert n.digest() != node(tmp_path, gens=4).digest()
+    full, part = tmp_path / "full", tmp_path / "part"
+    prepare_output(n, full)
+    a = evolve_run(Subject.primitive(n), 0, full)
+    prepare_output(n, part)
+    short = n.model_copy(update={"evolution": n.evolution.model_copy(update={"generations": 2})})
+    evolve_run(Subject.primitive(short), 0, part)
+    b = evolve_run(Subject.primitive(n), 0, part)
+    assert np.array_equal(a.population, b.population) and np.array_equal(a.history["best"], b.history["best"])
+    archive = RunState.load(full / "run-00" / "checkpoint.npz").strategy["novelty_archive"]
+    assert archive.shape[1] == 2 * n.evolution.samples and 0 < len(archive) <= 4 * n.evolution.population
+    assert np.array_equal(archive, b.strategy["novelty_archive"])
+    # the novelty changed what was selected: the GA alone, the same seed, goes elsewhere
+    plain = node(tmp_path, gens=4)
+    prepare_output(plain, tmp_path / "plain")
+    assert not np.array_equal(evolve_run(Subject.primitive(plain), 0, tmp_path / "plain").population, a.population)
