@@ -25,10 +25,13 @@ def behaviours(out: Outcomes, n_genomes: int) -> np.ndarray:
 def novelty(bc: np.ndarray, archive: np.ndarray, k: int) -> np.ndarray:
     """Mean Euclidean distance of each behaviour to its k nearest among the others and the archive."""
     others = np.concatenate([bc, archive.reshape(-1, bc.shape[1])]) if archive.size else bc
-    d = np.sqrt(((bc[:, None, :] - others[None, :, :]) ** 2).sum(axis=2))
-    d[np.arange(len(bc)), np.arange(len(bc))] = np.inf  # not itself
     k = max(1, min(k, others.shape[0] - 1))
-    return np.sort(d, axis=1)[:, :k].mean(axis=1)
+    out = np.empty(len(bc))
+    for i, b in enumerate(bc):  # a row at a time: the archive may hold thousands of behaviours
+        d = np.sqrt(((others - b) ** 2).sum(axis=1))
+        d[i] = np.inf  # not itself
+        out[i] = np.sort(d)[:k].mean()
+    return out
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

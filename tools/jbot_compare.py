@@ -77,13 +77,15 @@ def light_genomes(n: int = 4, hidden: int = 3) -> list[np.ndarray]:
 
 
 def light_seed(rows) -> int:
-    """A noise seed whose episode stream draws these light-table rows for the two light sensors first, as
-    hevo/sim/kernel.py draws them (noise off, nothing else of the episode depends on the seed)."""
-    from hevo.sim.rng import uniform
+    """A noise seed whose episode stream draws these light-table rows for the two light sensors
+    (hevo.sim.kernel.draw_light_rows; noise off, nothing else of the episode depends on the seed)."""
+    from hevo.sim.kernel import draw_light_rows
+    from hevo.sim.tables import default_light_table
 
+    n_rows, got = default_light_table().ref.shape[0], np.zeros(2, dtype=np.int64)
     for seed in range(1, 10_000):
-        st = np.array([seed], dtype=np.uint64)
-        if [min(int(uniform(st) * 2), 1) for _ in range(2)] == list(rows):
+        draw_light_rows(np.array([seed], dtype=np.uint64), n_rows, got)
+        if list(got) == list(rows):
             return seed
     raise RuntimeError(f"no seed draws light rows {rows}")
 

@@ -178,6 +178,14 @@ def _ir_sensors(
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def draw_light_rows(rng, n_rows, lrow):
+    """Each light sensor's row of the light table, the first draws of an episode's stream (JBotEvolver's
+    EpuckLightSensor picks one of its rows per sensor and sample)."""
+    for j in range(2):
+        lrow[j] = min(int(uniform(rng) * n_rows), n_rows - 1)
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def _light_boost(ir, k, boost, rng, clamp, noise):
     """A sensed flash also raises a lateral IR reading: (r + (1 - r) * boost) * (1 + 0.1 N), capped at 1 in
     hevo 0.1's model (JBotEvolver's is not); N only with the IR noise on."""
@@ -314,6 +322,7 @@ def run_kernel(
     cone_cos = np.cos(np.radians(p[P_LIGHT_CONE]))
     latch_steps = int(p[P_LIGHT_LATCH])
     max_speed = p[P_MAX_SPEED]
+    ir_noise = p[P_IR_NOISE] != 0.0
     wheel_noise = p[P_WHEEL_NOISE]
     end_on_coll = p[P_END_ON_COLLISION] != 0.0
     dust_max = int(p[P_DUST_MAX])
@@ -369,8 +378,7 @@ def run_kernel(
         jb_read = np.zeros(2)
         jb_prev = np.zeros(2)
         if jbot_sensors:
-            for j in range(2):
-                lrow[j] = min(int(uniform(rng) * lref.shape[0]), lref.shape[0] - 1)
+            draw_light_rows(rng, lref.shape[0], lrow)
         near_seen = False
         near_lost = False
         tx = teammate[s, 0]
@@ -434,9 +442,9 @@ def run_kernel(
             if jbot_sensors:
                 # EpuckIRSensor updates before EpuckLightSensor: the boost comes from the light sensors' last step
                 if jb_last[0] > 0.0:
-                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, False, p[P_IR_NOISE] != 0.0)
+                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, False, ir_noise)
                 if jb_last[1] > 0.0:
-                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, False, p[P_IR_NOISE] != 0.0)
+                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, False, ir_noise)
                 for li in range(n_l):
                     inband = abs(y - lights[l0 + li, 1]) < p[P_LIGHT_BAND]
                     if light_state[li] == 0 and inband:
@@ -444,7 +452,7 @@ def run_kernel(
                     elif light_state[li] == 1 and not inband:
                         light_state[li] = 2
                 _jbot_lights(x, y, th, lights, l0, n_l, light_state, light_used, lrow, ldist, lref, lstd, cone_cos,
-                             rng, p[P_IR_NOISE] != 0.0, jb_last, jb_read, float(t), l_sched, l_far, l_spos)  # fmt: skip
+                             rng, ir_noise, jb_last, jb_read, float(t), l_sched, l_far, l_spos)  # fmt: skip
                 for side in range(2):  # EpuckLightSensor's fixedvalue: a reading of 1 held for `light_latch` steps
                     if latch[side] < latch_steps and (jb_prev[side] == 1.0 or jb_read[side] == 1.0):
                         latch[side] += 1
@@ -489,9 +497,9 @@ def run_kernel(
                                 latch[side] = latch_steps
                 # IR index 2 = left lateral, 1 = right lateral
                 if sensed0:
-                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, True, p[P_IR_NOISE] != 0.0)
+                    _light_boost(ir, 1 if crossed else 2, p[P_LIGHT_BOOST], rng, True, ir_noise)
                 if sensed1:
-                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, True, p[P_IR_NOISE] != 0.0)
+                    _light_boost(ir, 2 if crossed else 1, p[P_LIGHT_BOOST], rng, True, ir_noise)
                 for k in range(4):
                     sv[k] = ir[k]
                 for side in range(2):
