@@ -272,8 +272,11 @@ def _evolve_node(config: str, scale, out: str | None) -> None:
         states = [load_run(out_dir, r, ev.population, subject.genome_length) for r in range(ev.runs)]
     except ConfigError as exc:
         _fail(str(exc))
+    net = (f"NEAT network of {len(node.inputs)} inputs, up to {node.hidden} hidden neurons and {ev.neat.max_links} "
+           f"links, {node.n_outputs} outputs" if ev.algorithm == "neat" else
+           f"{len(node.inputs)}-{node.hidden}-{node.n_outputs} CTRNN ({ev.algorithm})")  # fmt: skip
     console.print(
-        f"[bold]{node.name}[/]: task {node.task}, {len(node.inputs)}-{node.hidden}-2 CTRNN, {ev.runs} runs x "
+        f"[bold]{node.name}[/]: task {node.task}, {net}, {ev.runs} runs x "
         f"{ev.generations} generations, {ev.population} genomes x {ev.samples} samples -> {out_dir}"
     )
     t_start = time.perf_counter()

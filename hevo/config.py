@@ -45,10 +45,21 @@ class Novelty(_Strict):
     archive_size: int = Field(5000, ge=1, le=100_000)
 
 
-class Evolution(_Strict):
-    """The paper's EA (docs/controller.md), or CMA-ES over the same genome (hevo/strategy.py)."""
+class NeatOptions(_Strict):
+    """The capacity of a NEAT node's compiled network (hevo/controller/neat_net.py); its most hidden neurons
+    are the node's `hidden`."""
 
-    algorithm: Literal["ga", "cmaes"] = "ga"  # elites and mutation_* are the GA's; init_sd is CMA-ES's step size
+    max_links: int = Field(256, ge=1, le=100_000)
+
+
+NEAT_REVISION = 1  # hevo/strategy.py NEAT_CONFIG and the network's semantics; part of a NEAT node's digest
+
+
+class Evolution(_Strict):
+    """The paper's EA (docs/controller.md), CMA-ES over the same genome, or NEAT (hevo/strategy.py)."""
+
+    # elites and mutation_* are the GA's; init_sd is the GA's and CMA-ES's; neat is NEAT's
+    algorithm: Literal["ga", "cmaes", "neat"] = "ga"
     generations: int = Field(100, ge=1, le=1_000_000)
     runs: int = Field(10, ge=1, le=1000)
     population: int = Field(100, ge=2, le=100_000)
@@ -59,6 +70,7 @@ class Evolution(_Strict):
     init_sd: float = Field(2.0, ge=0.0, le=100.0)
     seed: int = Field(0, ge=0, lt=2**63)
     novelty: Novelty | None = None  # selection by novelty, alone or blended with the task's fitness
+    neat: NeatOptions = Field(default_factory=NeatOptions)
 
     @model_validator(mode="after")
     def _elites_fit(self) -> Evolution:
@@ -175,6 +187,8 @@ class NodeConfig(_Strict):
                     raise ValueError(f"valid.{phase}: expected some of the children {self.children}, got {kids}")
         elif self.valid:
             raise ValueError("valid: only used with fitness: derived")
+        if self.evolution.algorithm == "neat" and self.start_from is not None:
+            raise ValueError("start_from: a NEAT node starts from NEAT's minimal networks, not from a genome")
         return self
 
     # -- derived --
@@ -237,6 +251,10 @@ class NodeConfig(_Strict):
             d["evolution"].pop("algorithm")  # keeps the digests of results evolved before strategies existed
         if d["evolution"]["novelty"] is None:
             d["evolution"].pop("novelty")  # the same for novelty search
+        if self.evolution.algorithm == "neat":
+            d["evolution"]["neat"]["revision"] = NEAT_REVISION
+        else:
+            d["evolution"].pop("neat")
         d.pop("posteval")
         if d["start_from"] is None:
             d.pop("start_from")  # keeps the digests of results evolved before incremental evolution existed

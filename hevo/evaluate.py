@@ -13,7 +13,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from hevo.config import NodeConfig
-from hevo.controller.program import Program
+from hevo.controller.program import KIND_PRIMITIVE, NET_NEAT, Node, Program, compile_program
 from hevo.sim.kernel import Outcomes, Recording, ctrnn_program, simulate
 from hevo.sim.world import SampleBatch
 from hevo.tasks import Task
@@ -39,6 +39,10 @@ class Subject:
     @classmethod
     def primitive(cls, config: NodeConfig) -> Subject:
         """A stand-alone behaviour primitive (a single node file)."""
+        if config.evolution.algorithm == "neat":
+            node = Node("primitive", KIND_PRIMITIVE, config.input_ids, config.hidden, n_out=config.n_outputs,
+                        network=NET_NEAT, max_links=config.evolution.neat.max_links)  # fmt: skip
+            return cls(config, config.make_task(), compile_program(node))
         return cls(config, config.make_task(), ctrnn_program(config.input_ids, config.hidden, config.n_outputs))
 
     @property

@@ -142,7 +142,7 @@ class RunState:
     def save(self, path: Path) -> None:
         arrays = self.arrays()
         buf = io.BytesIO()
-        np.savez(buf, digest=np.array(_digest(arrays)), **arrays)
+        np.savez_compressed(buf, digest=np.array(_digest(arrays)), **arrays)
         if path.is_file():  # the previous checkpoint stays beside it (load_run falls back on it), copied so that
             atomic_write(previous(path), path.read_bytes())  # a checkpoint is in place at every instant
         atomic_write(path, buf.getvalue())
@@ -258,7 +258,8 @@ def evolve_run(subject: Subject, run: int, out: Path, progress: Progress | None 
     d.mkdir(parents=True, exist_ok=True)
     remove_orphans(d)
     ckpt = d / "checkpoint.npz"
-    strategy = strategy_for(ev)
+    spec = subject.config
+    strategy = strategy_for(ev, len(spec.inputs), spec.n_outputs, spec.hidden)
     state = load_run(out, run, ev.population, subject.genome_length)
     if state is None:
         st = strategy.init(np.random.default_rng(keyed(ev.seed, INIT, run)), subject.genome_length, subject.start)

@@ -22,7 +22,15 @@ import numpy as np
 
 from hevo import __version__
 from hevo.config import ConfigError, NodeConfig, with_evolution
-from hevo.controller.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
+from hevo.controller.program import (
+    KIND_ARBITRATOR,
+    KIND_PRIMITIVE,
+    NET_CTRNN,
+    NET_NEAT,
+    Node,
+    Program,
+    compile_program,
+)
 from hevo.evaluate import Subject
 from hevo.evolve import (
     Progress,
@@ -161,14 +169,17 @@ class Resolver:
                 raise ConfigError(f"{self.tree.path}: node {name!r} has no current result; run `hevo evolve` first")
             params = np.array(r["genome"], dtype=np.float64)
         kind = KIND_ARBITRATOR if spec.kind == "evolved-arbitrator" else KIND_PRIMITIVE
+        neat = spec.evolution.algorithm == "neat"
         node = Node(
             name, kind, spec.input_ids, spec.hidden, children=kids, params=params, n_out=len(spec.outputs),
             keep_outputs=kind == KIND_ARBITRATOR and not spec.reset_outputs,
+            network=NET_NEAT if neat else NET_CTRNN, max_links=spec.evolution.neat.max_links if neat else 0,
         )  # fmt: skip
         if params is not None and len(params) != node.param_length():
+            net = "NEAT network's encoding" if neat else "CTRNN"
             raise ConfigError(
                 f"{result_path(self.tree, name)}: genome of {len(params)} genes, but the node's "
-                f"{len(spec.inputs)}-{spec.hidden}-{spec.n_outputs} CTRNN needs {node.param_length()}"
+                f"{len(spec.inputs)}-{spec.hidden}-{spec.n_outputs} {net} needs {node.param_length()}"
             )
         return node
 

@@ -119,6 +119,8 @@ def _check_start(spec: NodeConfig, nodes: dict[str, NodeSpec], where: str) -> li
     if not isinstance(seed, NodeConfig):
         evolved = [n for n, s in nodes.items() if isinstance(s, NodeConfig) and n != spec.name]
         return [f"{key}: expected an evolved node of this tree ({', '.join(evolved)}), got {spec.start_from!r}"]
+    if seed.evolution.algorithm == "neat":
+        return [f"{key}: {seed.name!r} is a NEAT network; only a CTRNN's genome can start another node"]
     mine = (spec.kind, len(spec.inputs), spec.hidden, spec.n_outputs)
     theirs = (seed.kind, len(seed.inputs), seed.hidden, seed.n_outputs)
     if mine != theirs:

@@ -38,7 +38,7 @@ def small_node(tmp_path, gens=4, algorithm="ga"):
     return load_node(p), p
 
 
-ALGORITHMS = pytest.mark.parametrize("algorithm", ["ga", "cmaes"])
+ALGORITHMS = pytest.mark.parametrize("algorithm", ["ga", "cmaes", "neat"])
 
 
 def test_kernel_results_do_not_depend_on_threads(tmp_path):

@@ -40,6 +40,7 @@ from hevo.controller.program import (
     K_KEEP,
     K_KIND,
     K_LOCKING,
+    K_NET,
     K_NHID,
     K_NIN,
     K_NOUT,
@@ -48,6 +49,7 @@ from hevo.controller.program import (
     KIND_ARBITRATOR,
     KIND_PREPROGRAMMED,
     KIND_PRIMITIVE,
+    NET_NEAT,
     PP_LINEAR,
     PP_OFFLINE,
     PP_SCRIPT,
@@ -135,6 +137,12 @@ def quantise(prog: Program) -> FixedProgram:
     """The integer tables of a trained program (no node under evolution)."""
     if prog.evolve_offset >= 0:
         raise QuantisationError("the program still has a node under evolution")
+    neat = [prog.names[r] for r in range(prog.size) if prog.nodes[r, K_NET] == NET_NEAT]
+    if neat:
+        raise QuantisationError(
+            f"{', '.join(neat)}: NEAT networks have no fixed-point runtime (the robot's C implements the paper's "
+            f"CTRNN only); run the tree off board with `hevo offboard`, which steps it as the simulator does"
+        )
     n = prog.size
     nodes = np.zeros((n, FCOLS), dtype=np.int64)
     params: list[int] = []

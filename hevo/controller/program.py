@@ -34,6 +34,7 @@ import numba as nb
 import numpy as np
 
 from hevo.controller.ctrnn import Layout, ctrnn_reset, ctrnn_step
+from hevo.controller.neat_net import neat_reset, neat_step, state_length, vector_length
 from hevo.sim.jitopts import FASTMATH
 
 # node kinds
@@ -45,7 +46,10 @@ KIND_PRIMITIVE, KIND_ARBITRATOR, KIND_PREPROGRAMMED = 0, 1, 2
 PP_NONE, PP_LINEAR, PP_SCRIPT, PP_OFFLINE, PP_STEER = 0, 1, 2, 3, 4
 # columns of `nodes`
 K_KIND, K_NIN, K_NHID, K_NOUT, K_IN, K_CHILD, K_PARAM, K_FSTATE, K_ISTATE, K_END, K_PP, K_LOCKING, K_KEEP = range(13)
-NCOL = 13
+K_NET = 13
+NCOL = 14
+# an evolved node's network (K_NET): the paper's CTRNN, or a NEAT network (hevo/controller/neat_net.py)
+NET_CTRNN, NET_NEAT = 0, 1
 
 
 @dataclass
@@ -62,6 +66,8 @@ class Node:
     locking: bool = False
     n_out: int = 2  # a primitive's outputs: the two wheels, and optionally the clean actuator
     keep_outputs: bool = False  # an arbitrator's reset of a newly chosen child keeps its output accumulators
+    network: int = NET_CTRNN  # NET_NEAT: `hidden` and `max_links` are the NEAT network's capacity
+    max_links: int = 0
 
     @property
     def n_outputs(self) -> int:
@@ -70,6 +76,8 @@ class Node:
     def param_length(self) -> int:
         if self.kind == KIND_PREPROGRAMMED:
             return 0 if self.params is None else len(self.params)
+        if self.network == NET_NEAT:
+            return vector_length(self.n_outputs, self.hidden, self.max_links)
         return Layout(len(self.inputs), self.hidden, self.n_outputs).genome_length
 
 
@@ -152,7 +160,11 @@ def compile_program(root: Node) -> Program:
         counters["p"] += length
         r[K_PP], r[K_LOCKING] = node.pp, int(node.locking)
         r[K_KEEP] = int(node.keep_outputs and node.kind == KIND_ARBITRATOR)
-        if node.kind != KIND_PREPROGRAMMED:
+        r[K_NET] = node.network if node.kind != KIND_PREPROGRAMMED else NET_CTRNN
+        if r[K_NET] == NET_NEAT:
+            r[K_FSTATE] = counters["f"]
+            counters["f"] += state_length(n_in, node.n_outputs, node.hidden)
+        elif node.kind != KIND_PREPROGRAMMED:
             r[K_FSTATE] = counters["f"]
             counters["f"] += 3 * node.hidden + node.n_outputs
         elif node.pp == PP_STEER:  # its last reading
@@ -294,19 +306,22 @@ def _reset_node(nodes, params, n, fs, ist, keep_outputs):
         return
     a, b, c = nodes[n, K_NIN], nodes[n, K_NHID], nodes[n, K_NOUT]
     p0 = nodes[n, K_PARAM]
-    g = params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
     f = nodes[n, K_FSTATE]
-    ctrnn_reset(
-        g,
-        a,
-        b,
-        c,
-        fs[f : f + b],
-        fs[f + b : f + 2 * b],
-        fs[f + 2 * b : f + 3 * b],
-        fs[f + 3 * b : f + 3 * b + c],
-        keep_outputs,
-    )
+    if nodes[n, K_NET] == NET_NEAT:
+        neat_reset(fs[f : f + 2 * (a + b + c)])
+    else:
+        g = params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
+        ctrnn_reset(
+            g,
+            a,
+            b,
+            c,
+            fs[f : f + b],
+            fs[f + b : f + 2 * b],
+            fs[f + 2 * b : f + 3 * b],
+            fs[f + 3 * b : f + 3 * b + c],
+            keep_outputs,
+        )
     if k == KIND_ARBITRATOR:
         ist[nodes[n, K_ISTATE]] = -1
 
@@ -325,15 +340,27 @@ def program_reset(nodes, params, fs, ist):
     ist[0] = -1
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def outputs_at(nodes, n):
+    """Where in the float state an evolved node's outputs are."""
+    if nodes[n, K_NET] == NET_NEAT:
+        return nodes[n, K_FSTATE] + nodes[n, K_NIN]
+    return nodes[n, K_FSTATE] + 3 * nodes[n, K_NHID]
+
+
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot):
+def _step_network(nodes, links, params, n, fs, sv, xin, jbot):
     a, b, c = nodes[n, K_NIN], nodes[n, K_NHID], nodes[n, K_NOUT]
     i0 = nodes[n, K_IN]
     for j in range(a):
         xin[j] = sv[links[i0 + j]]
     p0 = nodes[n, K_PARAM]
-    g = params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
     f = nodes[n, K_FSTATE]
+    if nodes[n, K_NET] == NET_NEAT:
+        m = a + c + b
+        neat_step(params[p0:], a, c, b, fs[f : f + m], fs[f + m : f + 2 * m], xin[:a])
+        return
+    g = params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
     ctrnn_step(
         g, a, b, c, fs[f : f + b], fs[f + b : f + 2 * b], fs[f + 2 * b : f + 3 * b],
         fs[f + 3 * b : f + 3 * b + c], xin[:a], jbot,
@@ -383,17 +410,16 @@ def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
         k = nodes[n, K_KIND]
         if k == KIND_ARBITRATOR:
             c = nodes[n, K_NOUT]
-            b = nodes[n, K_NHID]
             slot = nodes[n, K_ISTATE]
-            choice = arbitrate(fs, nodes[n, K_FSTATE] + 3 * b, c, ist, links, nodes[n, K_CHILD], slot)
-            _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot)
+            choice = arbitrate(fs, outputs_at(nodes, n), c, ist, links, nodes[n, K_CHILD], slot)
+            _step_network(nodes, links, params, n, fs, sv, xin, jbot)
             child = links[nodes[n, K_CHILD] + choice]
             if take_choice(ist, slot, choice):
                 reset_subtree(nodes, params, child, fs, ist, nodes[n, K_KEEP] != 0)
             n = child
         elif k == KIND_PRIMITIVE:
-            _step_ctrnn(nodes, links, params, n, fs, sv, xin, jbot)
-            o0 = nodes[n, K_FSTATE] + 3 * nodes[n, K_NHID]
+            _step_network(nodes, links, params, n, fs, sv, xin, jbot)
+            o0 = outputs_at(nodes, n)
             wheels[0] = fs[o0]
             wheels[1] = fs[o0 + 1]
             wheels[2] = fs[o0 + 2] if nodes[n, K_NOUT] > 2 else 0.0
