@@ -38,9 +38,9 @@ from hevo.sim.world import REACHED_GOAL  # noqa: E402
 from hevo.tree import PreprogrammedConfig, Tree, load_tree  # noqa: E402
 from tools.spread import wilson  # noqa: E402
 
-# cleaning reuses a rescue node: after it; the last two are the paper's trees under its rules, evolved across
+# cleaning reuses a rescue node: after it; the last three are the paper's trees under its rules, evolved across
 # sessions: reported as far as they are done
-EXPERIMENTS = ("tmaze-hybrid", "rescue", "monolithic", "cleaning", "rescue-fig4", "tmaze-fig6")
+EXPERIMENTS = ("tmaze-hybrid", "rescue", "monolithic", "cleaning", "rescue-fig4", "tmaze-fig6", "monolithic-neat")
 SCALES = {
     "shipped": {},
     "paper": {"runs": 10, "population": 100, "samples": 50, "posteval": 100},
@@ -66,6 +66,9 @@ PAPER = {
         "rescue": "best 94 %, 7 of 10 runs > 89 %; real robot 22 / 24",
     },
     "tmaze-fig6": {"solve-maze": "mean 50 % (± 31 %), best 93 %, 3 of 10 runs ≥ 80 %"},
+    "monolithic-neat": {
+        "monolithic": "NEAT: left the room 77 %, correct maze exit 19 %, whole task 0 % (mean of runs)"
+    },
 }
 PATTERN_NAMES = ("1:0", "3:1", "1:1", "1:3", "0:1")
 
