@@ -281,6 +281,32 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
             "child_shares": shares, "deviations": dev, **extra}  # fmt: skip
 
 
+def comparison_section(path: Path, images: Path) -> list[str]:
+    """The node algorithms side by side, as tools/compare_algorithms.py measured them (docs/comparison.json)."""
+    if not path.exists():
+        return []
+    data = json.loads(path.read_text())
+    md = ["\n## Node algorithms side by side\n",
+          "Measured by `python tools/compare_algorithms.py` (regenerate with it, then this script): the same node, "
+          "network, task and budget for each algorithm; each run's best genome (last generation) scored on fresh "
+          "post-evaluation samples.\n"]  # fmt: skip
+    for name, r in data.items():
+        b = r["budget"]
+        md.append(f"### {name}: `{r['node']}` of `{r['tree']}`\n")
+        md.append(f"{b['runs']} runs × {b['generations']} generations × {b['population']} genomes × {b['samples']} "
+                  f"samples × at most {b['steps']} cycles; {b['posteval_per_config']} fresh samples per "
+                  "configuration.\n")  # fmt: skip
+        md.append("| algorithm | fresh solve rate, mean ± sd of runs | best run | control cycles simulated | "
+                  "evolution wall time |")  # fmt: skip
+        md.append("|---|---|---|---|---|")
+        for alg, a in r["algorithms"].items():
+            md.append(f"| {alg} | {pct(a['fresh_mean'])} ± {100 * a['fresh_sd']:.1f} | {pct(a['fresh_best'])} | "
+                      f"{a['control_cycles']:.3g} | {a['seconds'] / 60:.1f} min |")  # fmt: skip
+        md.append(f"\n![fitness per generation]({images.name}/comparison-{name}-fitness.png)\n")
+        md.append(f"![fresh solve rates]({images.name}/comparison-{name}-solve-rates.png)\n")
+    return md
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scale", choices=sorted(SCALES), default="shipped")
@@ -342,6 +368,7 @@ def main() -> None:
         md.append(f"\nEvolution budget in simulated control cycles at most (runs × generations × genomes × samples "
                   f"× cycles per sample, summed over evolved nodes): monolithic {bm:.3g}, hierarchical {br:.3g} "
                   f"(the monolithic baseline had {bm / br:.2f}× the hierarchy's).")  # fmt: skip
+    md.extend(comparison_section(args.report.parent / "comparison.json", args.images))
     args.report.parent.mkdir(parents=True, exist_ok=True)
     args.report.write_text("\n".join(md) + "\n")
     (args.report.with_suffix(".json")).write_text(json.dumps(summary, indent=1, default=float) + "\n")
