@@ -77,3 +77,26 @@ def test_hevo_plot_draws_a_trees_runs_and_one_run_directory(tmp_path):
     assert r.exit_code == 0 and (tmp_path / "run.png").stat().st_size > 5000, r.output
     r = CliRunner().invoke(main, ["plot", str(tmp_path), "--out", str(tmp_path / "x.png")])
     assert r.exit_code == 2 and "no node.json here" in r.output and "Traceback" not in r.output
+
+
+def test_the_algorithm_comparison_runs_and_the_report_shows_it(tmp_path):
+    out, images = tmp_path / "comparison.json", tmp_path / "img"
+    subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "compare_algorithms.py"), "--runs", "2", "--generations", "2",
+         "--population", "8", "--samples", "2", "--posteval", "1", "--subjects", "turn-left", "--work",
+         str(tmp_path / "w"), "--out", str(out), "--images", str(images)],
+        check=True, capture_output=True, text=True, timeout=900,
+    )  # fmt: skip
+    data = json.loads(out.read_text())["turn-left"]
+    assert set(data["algorithms"]) == {"ga", "cmaes", "neat", "novelty"}
+    for a in data["algorithms"].values():
+        assert len(a["fresh_solve_rate"]) == 2 and len(a["history_best"][0]) == 2 and a["control_cycles"] > 0
+    assert (images / "comparison-turn-left-solve-rates.png").stat().st_size > 1000
+    report = tmp_path / "reproduction.md"
+    subprocess.run(
+        [sys.executable, str(ROOT / "tools" / "reproduce.py"), "--no-evolve", "--experiments", "tmaze-fig6",
+         "--report", str(report), "--images", str(images), "--comparison", str(out)],
+        check=True, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    text = report.read_text()
+    assert "## Node algorithms side by side" in text and "| neat |" in text

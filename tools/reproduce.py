@@ -314,6 +314,8 @@ def main() -> None:
     ap.add_argument("--report", type=Path, default=ROOT / "docs" / "reproduction.md")
     ap.add_argument("--images", type=Path, default=ROOT / "docs" / "img")
     ap.add_argument("--work", type=Path, default=ROOT / "runs", help="results of scales other than shipped")
+    ap.add_argument("--comparison", type=Path, default=ROOT / "docs" / "comparison.json",
+                    help="tools/compare_algorithms.py's results, reported if the file exists")  # fmt: skip
     ap.add_argument("--no-evolve", action="store_true", help="report on the results there are; evolve nothing")
     args = ap.parse_args()
     args.images.mkdir(parents=True, exist_ok=True)
@@ -368,7 +370,7 @@ def main() -> None:
         md.append(f"\nEvolution budget in simulated control cycles at most (runs × generations × genomes × samples "
                   f"× cycles per sample, summed over evolved nodes): monolithic {bm:.3g}, hierarchical {br:.3g} "
                   f"(the monolithic baseline had {bm / br:.2f}× the hierarchy's).")  # fmt: skip
-    md.extend(comparison_section(args.report.parent / "comparison.json", args.images))
+    md.extend(comparison_section(args.comparison, args.images))
     args.report.parent.mkdir(parents=True, exist_ok=True)
     args.report.write_text("\n".join(md) + "\n")
     (args.report.with_suffix(".json")).write_text(json.dumps(summary, indent=1, default=float) + "\n")
