@@ -115,7 +115,10 @@ class Resolver:
         spec = self.tree.nodes[name]
         if isinstance(spec, PreprogrammedConfig):
             node = spec.make().node(name)
-            return content_hash(["preprogrammed", spec.behaviour, node.params.tolist()])
+            what = ["preprogrammed", spec.behaviour, node.params.tolist()]
+            # JBotEvolver's behaviours set the wheels themselves (hevo.controller.program.Node.direct): the nodes
+            # above one evolved before that was modelled are stale
+            return content_hash(what + (["sets the wheels"] if node.direct else []))
         if isinstance(spec, ReferenceConfig):
             res, target = self._other(name)
             return res.result_hash(target)

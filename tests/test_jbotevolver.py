@@ -1,11 +1,14 @@
 """hevo's simulator held to JBotEvolver d9539d0, the code the paper ran (tools/jbot_compare.py recorded its side).
 
 The evolved Turn Left, Turn Right and Follow Wall of examples/rescue-fig4 (their genomes as recorded), each in
-every maze of its task, and four forward-driving random networks with light inputs in the double T-maze's four
-light configurations; noise and randomisation off on both sides, hevo's sensors reading the table rows
-JBotEvolver's drew.  Where a ray meets an internal end face of JBotEvolver's overlapping wall rectangles, which
-hevo merges (docs/simulator.md, "Deviations from JBotEvolver"), the poses drift by millimetres; elsewhere they
-agree to the 10^-6 m JBotEvolver printed.
+every maze of its task, four forward-driving random networks with light inputs in the double T-maze's four
+light configurations, and Fig. 6's hybrid controller (an arbitrator over JBotEvolver's corridor and turn
+behaviours, tools/jbot_compare.py `hybrid_genomes`) in the same four; noise and randomisation off on both sides,
+hevo's sensors reading the table rows JBotEvolver's drew.  Where a ray meets an internal end face of
+JBotEvolver's overlapping wall rectangles, which hevo merges (docs/simulator.md, "Deviations from JBotEvolver"),
+the poses drift by millimetres; where one of JBotEvolver's turns crosses a heading of +-pi, which ends it at
+once (it compares headings wrapped to [-pi, pi]; hevo's turns run their whole angle), the episodes part from
+there; elsewhere they agree to the 10^-6 m JBotEvolver printed.
 """
 
 from __future__ import annotations
@@ -29,9 +32,20 @@ def _run(key: str) -> tuple[dict, dict]:
     return h, jb
 
 
-def test_the_recording_covers_the_primitives_and_the_lights():
+def _wrapped_turn(key: str, h: dict, jb: dict) -> int | None:
+    """The first step at which JBotEvolver's heading wrapped past +-pi while a turn behaviour ran (rows 2, 3 of
+    examples/tmaze-fig6's program: turn-left, turn-right), for the hybrid controller's episodes."""
+    if not key.startswith("hybrid"):
+        return None
+    m = min(h["steps"], len(jb["poses"]))
+    jumps = np.abs(np.diff(jb["poses"][:m, 2])) > np.pi
+    hits = np.flatnonzero(jumps & (h["leaves"][1:m] >= 2))
+    return int(hits[0]) + 1 if hits.size else None
+
+
+def test_the_recording_covers_the_primitives_the_lights_and_the_behaviours():
     tasks = {k.split("/")[0] for k in EPISODES}
-    assert tasks == {"turn-left", "turn-right", "follow-wall", "solve-maze"} and len(EPISODES) == 40
+    assert tasks == {"turn-left", "turn-right", "follow-wall", "solve-maze", "hybrid"} and len(EPISODES) == 52
     lit = [k for k in EPISODES if k.startswith("solve-maze") and (RECORDED[f"{k}/light"] > 0).any()]
     assert len(lit) >= 8, "the light sensors fire in the recorded T-maze episodes"
 
@@ -39,6 +53,10 @@ def test_the_recording_covers_the_primitives_and_the_lights():
 @pytest.mark.parametrize("key", EPISODES)
 def test_each_episode_ends_as_in_jbotevolver(key):
     h, jb = _run(key)
+    wrap = _wrapped_turn(key, h, jb)
+    if wrap is not None:  # the same, step for step, up to the turn JBotEvolver ends at +-pi
+        assert np.abs(h["poses"][:wrap, :2] - jb["poses"][:wrap, :2]).max() < 2e-6
+        return
     assert h["steps"] == len(jb["poses"]), "the episode ends at the same control step"
     # f_maze along the path, as TMazeEvaluationFunction scored it
     assert h["fitness"] == pytest.approx(float(jb["fitness"]), abs=2e-3)
@@ -51,6 +69,8 @@ def test_most_episodes_agree_step_for_step_to_the_micrometre():
     exact = []
     for key in EPISODES:
         h, jb = _run(key)
+        if _wrapped_turn(key, h, jb) is not None:
+            continue
         pos = np.abs(h["poses"][:, :2] - jb["poses"][:, :2]).max()
         ir = np.abs(h["ir"] - jb["ir"]).max()
         exact.append(pos < 2e-6 and ir < 2e-6)

@@ -209,14 +209,15 @@ def test_jbotevolvers_turn_stops_once_the_heading_turned_pi_over_2_minus_0_05():
         assert cycles == 42 and sign * heading == pytest.approx(41 * DT * 0.02 / AXLE)
         wheels, _ = ctrl.step(np.zeros(len(SENSORS)))  # chosen again: a new turn
         assert ctrl.locked and wheels[1] - wheels[0] == pytest.approx(sign * 0.1)
-    # in the simulator, noise off: the whole turn, one cycle late (the actuators' latency)
+    # in the simulator, noise off: the whole turn in the cycles it runs (a behaviour sets the wheels itself, so
+    # the pose after cycle 0 has turned already; a network's command would move the robot a cycle later)
     prog = compile_program(Turn(behaviour="turn-left").node("tl"))
     batch = SolveMaze().samples([keyed(3, 0, 0)], [0])
     quiet = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False)
     _, rec = simulate(np.zeros((1, 0)), batch, program=prog, steps=44, params=quiet, record=1)
-    turned = np.diff(rec.poses[0, :, 2])
+    turned = np.diff(np.concatenate([batch.start[:1, 2], rec.poses[0, :, 2]]))
     assert (turned[:41] > 0).all() and turned[41] == 0.0 and turned[42] > 0  # 41 cycles, the stop, a new turn
-    assert rec.poses[0, 41, 2] - batch.start[0, 2] == pytest.approx(41 * DT * 0.02 / AXLE)
+    assert rec.poses[0, 40, 2] - batch.start[0, 2] == pytest.approx(41 * DT * 0.02 / AXLE)
     assert 40 * DT * 0.02 / AXLE < JBOT_TURN_RAD <= 41 * DT * 0.02 / AXLE
 
 

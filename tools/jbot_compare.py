@@ -48,6 +48,16 @@ numberofdifferentsamples={paths},teleport=1,forbiddenarea=4,steps={steps},mirror
 randomizex=0,randomizey=0,widthchange=0
 --population classname=evolutionaryrobotics.populations.MuLambdaPopulation
 """
+# Fig. 6's hybrid controller (conf_examples/solve_maze_preprogrammed.conf at d9539d0): an arbitrator network over
+# JBotEvolver's corridor and turn behaviours, the turns locking
+HYBRID = """--controllers classname=evolutionaryrobotics.neuralnetworks.BehaviorController,\
+network=(classname=evolutionaryrobotics.neuralnetworks.CTRNNMultilayer,hiddennodes={hidden},\
+inputs=(EpuckIRNNInput=(classname=evolutionaryrobotics.neuralnetworks.inputs.EpuckIRNNInput,id=1){light_input}),\
+outputs=(SimpleNNOutput=(classname=evolutionaryrobotics.neuralnetworks.outputs.SimpleNNOutput,numberofoutputs=3))),\
+subcontrollers=(corridor=(classname=simulation.robot.behaviors.MoveForwardBehavior),\
+left=(classname=simulation.robot.behaviors.TurnLeftBehavior,lock=1),\
+right=(classname=simulation.robot.behaviors.TurnRightBehavior,lock=1))
+"""
 # task: JBotEvolver's maze file stem, how many files, paths per file (a sample k is path k % paths of file
 # k // paths), mirrored, the light sensors
 CASES = {
@@ -55,6 +65,7 @@ CASES = {
     "turn-right": ("leftturn", 10, 1, 1, False),
     "follow-wall": ("corridor", 4, 1, 0, False),
     "solve-maze": ("tmaze", 1, 4, 0, True),
+    "hybrid": ("tmaze", 1, 4, 0, True),  # examples/tmaze-fig6's arbitrator over its preprogrammed behaviours
 }
 
 
@@ -74,6 +85,16 @@ def light_genomes(n: int = 4, hidden: int = 3) -> list[np.ndarray]:
             g[i * 6 + 4], g[i * 6 + 5] = 8 * rng.choice([-1, 1]), 8 * rng.choice([-1, 1])
         out.append(g)
     return out
+
+
+def hybrid_genomes(hidden: int = 10) -> list[np.ndarray]:
+    """Arbitrator networks of 4 IR + 2 light inputs and 3 outputs (corridor, left, right): the hybrid T-maze's
+    evolved one (examples/tmaze-hybrid, evolved with hevo 0.1's behaviours: here it drives JBotEvolver's through
+    the maze, turning at the junctions) and two seeded random ones (one turns in place, one drives and turns)."""
+    trained = json.loads((ROOT / "examples" / "tmaze-hybrid" / "trained" / "solve-maze.json").read_text())
+    rng = np.random.default_rng(11)
+    rand = [rng.normal(0.0, 3.0, (6 + 1) * hidden + hidden * hidden + (hidden + 1) * 3 + hidden) for _ in range(3)]
+    return [np.array(trained["genome"]), rand[0], rand[1]]
 
 
 def light_seed(rows) -> int:
@@ -108,14 +129,19 @@ def hevo_episode(task: str, maze: int, genome: np.ndarray, rows, hidden: int, st
     light readings (T, 2), steps, status and fitness."""
     from hevo.config import NodeConfig
     from hevo.evaluate import Subject
+    from hevo.pipeline import Resolver
     from hevo.sim.kernel import simulate
     from hevo.sim.world import SampleBuilder
+    from hevo.tree import load_tree
 
     lights = CASES[task][4]
     inputs = IR + (["light_left", "light_right"] if lights else [])
-    node = NodeConfig.model_validate({"name": "side", "task": task, "inputs": inputs, "hidden": hidden,
-                                      "steps": steps, "evolution": {"samples": 1}})  # fmt: skip
-    sub = Subject.primitive(node)
+    if task == "hybrid":
+        sub = Resolver(load_tree(ROOT / "examples" / "tmaze-fig6" / "tree.yaml")).subject("solve-maze")
+    else:
+        node = NodeConfig.model_validate({"name": "side", "task": task, "inputs": inputs, "hidden": hidden,
+                                          "steps": steps, "evolution": {"samples": 1}})  # fmt: skip
+        sub = Subject.primitive(node)
     paths = CASES[task][2]
     cfg = [k for k, c in enumerate(sub.task.configs) if c.path < paths][maze]
     b = SampleBuilder()
@@ -128,7 +154,8 @@ def hevo_episode(task: str, maze: int, genome: np.ndarray, rows, hidden: int, st
     out, rec = simulate(np.asarray(genome)[None], batch, program=sub.program, steps=steps, params=params, record=1)
     n = int(out.steps[0])
     return {"poses": rec.poses[0, :n], "ir": rec.sensors[0, :n, :4], "light": rec.sensors[0, :n, 4:6], "steps": n,
-            "status": int(out.status[0]), "fitness": float(sub.task.fitness(out, batch, steps)[0])}  # fmt: skip
+            "status": int(out.status[0]), "fitness": float(sub.task.fitness(out, batch, steps)[0]),
+            "leaves": rec.leaves[0, :n]}  # fmt: skip
 
 
 def jbot_episode(jbot: Path, task: str, maze: int, genome: np.ndarray, hidden: int, steps: int) -> dict:
@@ -136,8 +163,14 @@ def jbot_episode(jbot: Path, task: str, maze: int, genome: np.ndarray, hidden: i
     with tempfile.TemporaryDirectory() as d:
         conf, gfile = Path(d) / "side.conf", Path(d) / "genome.txt"
         extra = {"light_sensor": LIGHT_SENSOR, "light_input": LIGHT_INPUT} if lights else {}
-        conf.write_text(CONF.format(hidden=hidden, steps=steps, maze=stem, n=n, paths=paths, mirror=mirror,
-                                    **{"light_sensor": "", "light_input": "", **extra}))  # fmt: skip
+        text = CONF.format(hidden=hidden, steps=steps, maze=stem, n=n, paths=paths, mirror=mirror,
+                           **{"light_sensor": "", "light_input": "", **extra})  # fmt: skip
+        if task == "hybrid":  # the arbitrator's controller line instead of the primitive's
+            lines = text.splitlines(keepends=True)
+            start = next(i for i, ln in enumerate(lines) if ln.startswith("--controllers"))
+            end = next(i for i in range(start + 1, len(lines)) if lines[i].startswith("--"))
+            text = "".join(lines[:start]) + HYBRID.format(hidden=hidden, **extra) + "".join(lines[end:])
+        conf.write_text(text)
         gfile.write_text(",".join(repr(float(v)) for v in genome))
         cp = (jbot / "classpath.txt").read_text().strip()
         res = subprocess.run(["java", "-cp", cp, "SideBySide", str(conf), str(maze), str(gfile)], cwd=jbot,
@@ -167,7 +200,9 @@ def main() -> int:
     saved: dict[str, np.ndarray] = {}
     exact = total = 0
     for task in CASES:
-        if CASES[task][4]:
+        if task == "hybrid":
+            genomes, hidden, steps = hybrid_genomes(), 10, 1000
+        elif CASES[task][4]:
             genomes, hidden, steps = light_genomes(), 3, 1000
         else:
             trained = json.loads((ROOT / "examples" / "rescue-fig4" / "trained" / f"{task}.json").read_text())

@@ -50,7 +50,8 @@ class _Strict(BaseModel):
 
 class FollowWall(_Strict):
     """JBotEvolver's MoveForwardBehavior: both wheels at `wheel_speed`, one slowed by `steer` (a fraction) to
-    keep the distance to the nearer lateral wall, or to turn away from one read above `near`."""
+    keep the distance to the nearer lateral wall, or to turn away from one read above `near`; setting the
+    wheels itself (`direct`), its speed drawn once per sample as wheel_speed x (1 + N(0, wheel noise))."""
 
     behaviour: Literal["follow-wall"] = "follow-wall"
     style: Literal["jbotevolver", "hevo-0.1"] = "jbotevolver"  # hevo-0.1 is the class below
@@ -61,7 +62,7 @@ class FollowWall(_Strict):
     def node(self, name: str) -> Node:
         cmd = [_command(self.wheel_speed), _command(self.wheel_speed * (1 - self.steer)), self.near]
         inputs = [SENSORS.index("ir_right"), SENSORS.index("ir_left")]
-        return Node(name, KIND_PREPROGRAMMED, inputs, params=np.array(cmd), pp=PP_STEER)
+        return Node(name, KIND_PREPROGRAMMED, inputs, params=np.array(cmd), pp=PP_STEER, direct=True)
 
 
 class FollowWallReflex(_Strict):
@@ -101,13 +102,15 @@ class MoveForward(_Strict):
         return Node(name, KIND_PREPROGRAMMED, [], params=np.array([self.speed, self.speed]), pp=PP_LINEAR)
 
 
-def _turn_script(name: str, behaviour: str, d: float, cycles: int, after: list[tuple[float, float, int]]) -> Node:
+def _turn_script(
+    name: str, behaviour: str, d: float, cycles: int, after: list[tuple[float, float, int]], direct: bool = False
+) -> Node:
     """A locking script: `cycles` in place at wheel commands 0.5 -+ `d` (turn-left: left wheel back), then
     the (left, right, cycles) segments `after`."""
     sign = 1.0 if behaviour == "turn-left" else -1.0
     segs = [(0.5 - sign * d, 0.5 + sign * d, cycles), *after]
     params = np.array([len(segs), *[v for seg in segs for v in seg]], dtype=np.float64)
-    return Node(name, KIND_PREPROGRAMMED, [], params=params, pp=PP_SCRIPT, locking=True)
+    return Node(name, KIND_PREPROGRAMMED, [], params=params, pp=PP_SCRIPT, locking=True, direct=direct)
 
 
 def _turn_command(steps: int, degrees: float) -> float:
@@ -119,7 +122,7 @@ def _turn_command(steps: int, degrees: float) -> float:
 
 class Turn(_Strict):
     """JBotEvolver's TurnLeftBehavior / TurnRightBehavior: in place at `wheel_speed` until the heading has turned
-    `degrees`, then one cycle stopped, which releases the lock; locking."""
+    `degrees`, then one cycle stopped, which releases the lock; locking; setting the wheels itself (`direct`)."""
 
     behaviour: Literal["turn-left", "turn-right"]
     style: Literal["jbotevolver", "hevo-0.1"] = "jbotevolver"  # hevo-0.1 is the class below
@@ -134,7 +137,7 @@ class Turn(_Strict):
 
     def node(self, name: str) -> Node:
         d = _command(self.wheel_speed) - 0.5
-        return _turn_script(name, self.behaviour, d, self.turn_cycles(), [(0.5, 0.5, 1)])
+        return _turn_script(name, self.behaviour, d, self.turn_cycles(), [(0.5, 0.5, 1)], direct=True)
 
 
 class TimedTurn(_Strict):

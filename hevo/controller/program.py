@@ -46,8 +46,8 @@ KIND_PRIMITIVE, KIND_ARBITRATOR, KIND_PREPROGRAMMED = 0, 1, 2
 PP_NONE, PP_LINEAR, PP_SCRIPT, PP_OFFLINE, PP_STEER = 0, 1, 2, 3, 4
 # columns of `nodes`
 K_KIND, K_NIN, K_NHID, K_NOUT, K_IN, K_CHILD, K_PARAM, K_FSTATE, K_ISTATE, K_END, K_PP, K_LOCKING, K_KEEP = range(13)
-K_NET = 13
-NCOL = 14
+K_NET, K_DIRECT = 13, 14
+NCOL = 15
 # an evolved node's network (K_NET): the paper's CTRNN, or a NEAT network (hevo/controller/neat_net.py)
 NET_CTRNN, NET_NEAT = 0, 1
 
@@ -68,6 +68,10 @@ class Node:
     keep_outputs: bool = False  # an arbitrator's reset of a newly chosen child keeps its output accumulators
     network: int = NET_CTRNN  # NET_NEAT: `hidden` and `max_links` are the NEAT network's capacity
     max_links: int = 0
+    # a preprogrammed behaviour that sets the wheel speeds itself, as JBotEvolver's do: they move the robot in
+    # the cycle it runs, without the wheel actuator's noise; a network's command moves it one cycle later
+    # (hevo/sim/kernel.py, docs/simulator.md)
+    direct: bool = False
 
     @property
     def n_outputs(self) -> int:
@@ -161,6 +165,7 @@ def compile_program(root: Node) -> Program:
         r[K_PP], r[K_LOCKING] = node.pp, int(node.locking)
         r[K_KEEP] = int(node.keep_outputs and node.kind == KIND_ARBITRATOR)
         r[K_NET] = node.network if node.kind != KIND_PREPROGRAMMED else NET_CTRNN
+        r[K_DIRECT] = int(node.direct and node.kind == KIND_PREPROGRAMMED)
         if r[K_NET] == NET_NEAT:
             r[K_FSTATE] = counters["f"]
             counters["f"] += state_length(n_in, node.n_outputs, node.hidden)

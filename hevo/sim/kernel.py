@@ -16,12 +16,14 @@ from hevo.controller.fixed import FixedProgram
 from hevo.controller.fixed_nb import arrays as fixed_arrays
 from hevo.controller.fixed_nb import fixed_reset, fixed_step
 from hevo.controller.program import (
+    K_DIRECT,
     K_ISTATE,
     K_KIND,
     K_PARAM,
     K_PP,
     KIND_ARBITRATOR,
     PP_OFFLINE,
+    PP_STEER,
     Program,
     max_inputs,
     program_reset,
@@ -379,6 +381,11 @@ def run_kernel(
         jb_prev = np.zeros(2)
         if jbot_sensors:
             draw_light_rows(rng, lref.shape[0], lrow)
+        for n in range(nodes.shape[0]):  # MoveForwardBehavior's speed, drawn when the sample's controller is made
+            if nodes[n, K_PP] == PP_STEER and nodes[n, K_DIRECT] != 0:
+                gain = 1.0 + wheel_noise * normal(rng)
+                for q in range(2):
+                    prm[nodes[n, K_PARAM] + q] = 0.5 + (prm[nodes[n, K_PARAM] + q] - 0.5) * gain
         near_seen = False
         near_lost = False
         tx = teammate[s, 0]
@@ -547,12 +554,19 @@ def run_kernel(
                 else:
                     ph_invalid[e, phase] += 1
             # --- actuators: move with the previous step's speeds ---
+            # a network's command reaches the wheels through the actuator, with its noise, a cycle later; a
+            # behaviour that sets the wheels itself (JBotEvolver's) moves the robot now, and the actuator keeps
+            # the last network command (DifferentialDriveRobot.updateActuators: move, then apply the actuators)
             vl = vl_prev * (1.0 + wheel_noise * normal(rng))
             vr = vr_prev * (1.0 + wheel_noise * normal(rng))
             vl = min(max(vl, -max_speed), max_speed)
             vr = min(max(vr, -max_speed), max_speed)
-            vl_prev = (wheels[0] - 0.5) * 2.0 * max_speed
-            vr_prev = (wheels[1] - 0.5) * 2.0 * max_speed
+            if nodes[leaf, K_DIRECT] != 0:
+                vl = (wheels[0] - 0.5) * 2.0 * max_speed
+                vr = (wheels[1] - 0.5) * 2.0 * max_speed
+            else:
+                vl_prev = (wheels[0] - 0.5) * 2.0 * max_speed
+                vr_prev = (wheels[1] - 0.5) * 2.0 * max_speed
             if wheels[2] > 0.5:  # the clean actuator: the nearest spot in reach goes, else the robot stops
                 best = -1
                 bd = p[P_CLEAN_REACH] + ROBOT_RADIUS

@@ -1,8 +1,8 @@
 #!/bin/sh
-# Build JBotEvolver at d9539d0 (the paper's code) with hevo's side-by-side runner, the wheel noise compiled out.
+# Build JBotEvolver at d9539d0 (the paper's code) with hevo's side-by-side runner, the noise compiled out.
 #   tools/jbotevolver/build.sh CHECKOUT OUT    CHECKOUT: a clone of github.com/BioMachinesLab/jbotevolver
-# OUT gets the sources (with TwoWheelActuator's NOISESTDEV set to 0, a compile-time constant, and the light
-# sensor's and the light IR boost's noise taken out), the classes and
+# OUT gets the sources (with TwoWheelActuator's and MoveForwardBehavior's NOISESTDEV set to 0, compile-time
+# constants, and the light sensor's and the light IR boost's noise taken out), the classes and
 # mazes/ (the maze files TMazeEnvironment reads from its working directory).  Needs git and a JDK (javac).
 set -eu
 checkout=$1
@@ -13,11 +13,14 @@ mkdir -p "$out/classes"
 git -C "$checkout" archive d9539d0 JBotSim JBotEvolver | tar -x -C "$out"
 sensors="$out/JBotSim/src/simulation/robot/sensors"
 sed -i 's/NOISESTDEV = 0.05f/NOISESTDEV = 0.0f/' "$out/JBotSim/src/simulation/robot/actuators/TwoWheelActuator.java"
+# the corridor behaviour's speed, drawn once per sample (hevo leaves the draw out: docs/simulator.md)
+sed -i 's/NOISESTDEV = 0.05f/NOISESTDEV = 0.0f/' "$out/JBotSim/src/simulation/robot/behaviors/MoveForwardBehavior.java"
 # the light sensor's noise and the light's IR boost noise, which no configuration option turns off
 sed -i 's/result = currentDistance + random.nextGaussian()/result = currentDistance + 0 * random.nextGaussian()/' \
     "$sensors/EpuckLightSensor.java"
 sed -i 's/\*(1+0.1\*random.nextGaussian())/*(1+0*0.1*random.nextGaussian())/g' "$sensors/EpuckIRSensor.java"
 grep -q 'NOISESTDEV = 0.0f' "$out/JBotSim/src/simulation/robot/actuators/TwoWheelActuator.java"
+grep -q 'NOISESTDEV = 0.0f' "$out/JBotSim/src/simulation/robot/behaviors/MoveForwardBehavior.java"
 grep -q '0 \* random.nextGaussian' "$sensors/EpuckLightSensor.java"
 test "$(grep -c '1+0\*0.1\*random' "$sensors/EpuckIRSensor.java")" = 2
 cp="$(ls "$out"/JBotSim/*.jar "$out"/JBotEvolver/*.jar | tr '\n' ':')"
