@@ -88,6 +88,10 @@ def test_the_algorithm_comparison_runs_and_the_report_shows_it(tmp_path):
         check=True, capture_output=True, text=True, timeout=900,
     )  # fmt: skip
     data = json.loads(out.read_text())["turn-left"]
+    doc = (ROOT / "docs" / "results.md").read_text()
+    example = json.loads(re.search(r"`docs/comparison.json`.*?```json\n(.*?)```", doc, re.S).group(1))["turn-left"]
+    assert set(example) == set(data) and set(example["budget"]) == set(data["budget"])
+    assert set(example["algorithms"]["neat"]) == set(data["algorithms"]["neat"])  # the documented keys, all of them
     assert set(data["algorithms"]) == {"ga", "cmaes", "neat", "novelty"}
     for a in data["algorithms"].values():
         assert len(a["fresh_solve_rate"]) == 2 and len(a["history_best"][0]) == 2 and a["control_cycles"] > 0
