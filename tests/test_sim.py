@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import arena, constant_genome, run_one
+from conftest import QUIET, arena, constant_genome, run_one
 
 from hevo.sim.kernel import SimParams, ctrnn_program, simulate
 from hevo.sim.tables import default_ir_table
@@ -235,3 +235,30 @@ def test_recorded_trajectories_of_fixed_genomes_are_unchanged():
         lengths = (~np.isnan(want[task][:, :, 0])).sum(axis=1)
         assert (lengths >= 15).sum() >= 4  # episodes that go somewhere (a turn's hard start may end one early)
         np.testing.assert_allclose(got[task], want[task], rtol=0, atol=1e-12, err_msg=task)
+
+
+def test_a_behaviour_moves_the_robot_in_its_cycle_and_a_network_a_cycle_later():
+    """JBotEvolver's behaviours set the wheels themselves (docs/simulator.md, "behaviours set the wheels
+    themselves"): Follow Wall drives 1 cm in the very first cycle; when the network takes over, the first cycle
+    moves with the actuator's last network command (none yet: the robot stands), then each cycle with the
+    network's command of the cycle before."""
+    from hevo.controller.ctrnn import Layout
+    from hevo.controller.preprogrammed import FollowWall
+    from hevo.controller.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
+
+    # the arbitrator's one hidden neuron excites itself from 0 towards 10: its output 0 (Follow Wall) wins at
+    # first, output 1 (the network) once sigma(y) passes 0.75
+    arb = np.zeros(Layout(1, 1, 2).genome_length)  # Win, Whh, b_h, tau, Who (2), bo (2)
+    arb[1], arb[3] = 10.0, -2.0  # self weight; tau 1 (rate 0.2)
+    arb[4], arb[5], arb[6], arb[7] = -20.0, 20.0, 15.0, -15.0
+    net = Node("net", KIND_PRIMITIVE, [0], 1, params=constant_genome(0.75, 0.75, n_in=1, hidden=1))
+    root = Node("root", KIND_ARBITRATOR, [0], 1, children=[FollowWall().node("fw"), net], params=arb)
+    batch = arena([], (0.0, 0.0, 0.0))
+    out, rec = simulate(np.zeros((1, 0)), batch, program=compile_program(root), steps=12, params=QUIET, record=1)
+    step = np.diff(np.concatenate([[0.0], rec.poses[0, :, 0]]))
+    leaves = rec.leaves[0]
+    first_net = int(np.argmax(leaves == 2))
+    assert leaves[0] == 1 and first_net > 1 and (leaves[first_net:] == 2).all(), leaves
+    assert step[:first_net] == pytest.approx(0.1 * DT)  # Follow Wall: 0.1 m/s from the first cycle
+    assert step[first_net] == 0.0  # the actuator holds no network command yet
+    assert step[first_net + 1 :] == pytest.approx(0.5 * 0.1 * DT)  # the network's 0.75: 0.05 m/s, a cycle late
