@@ -257,8 +257,7 @@ class NEAT:
             raise ConfigError("a NEAT node cannot start from another node's genome (start_from)")
         cfg = neat_config(self.size, self.inputs, self.outputs)
         with _python_random(rng):
-            stagnation = cfg.stagnation_type(cfg.stagnation_config, neat.reporting.ReporterSet())
-            repro = cfg.reproduction_type(cfg.reproduction_config, neat.reporting.ReporterSet(), stagnation)
+            repro = _reproduction(cfg)
             population = repro.create_new(cfg.genome_type, cfg.genome_config, self.size)
             species = cfg.species_set_type(cfg.species_set_config, neat.reporting.ReporterSet())
             species.speciate(cfg, population, 0)
@@ -295,8 +294,7 @@ class NEAT:
         species = saved["species"]
         species.indexer = count(saved["next_species"])
         species.reporters = neat.reporting.ReporterSet()
-        stagnation = cfg.stagnation_type(cfg.stagnation_config, neat.reporting.ReporterSet())
-        repro = cfg.reproduction_type(cfg.reproduction_config, neat.reporting.ReporterSet(), stagnation)
+        repro = _reproduction(cfg)
         repro.genome_indexer = count(saved["next_genome"])
         repro.innovation_tracker = saved["tracker"]
         return cfg, saved["population"], species, repro, saved["generation"]
@@ -317,6 +315,14 @@ class NEAT:
                 "next_node": None if ind is None else next(ind)}  # fmt: skip
         return {"population": np.array(rows), "overflow": np.array(over),
                 "neat": np.frombuffer(pickle.dumps(blob, protocol=4), dtype=np.uint8).copy()}  # fmt: skip
+
+
+def _reproduction(cfg):
+    """neat-python's reproduction (with its stagnation): rebuilt each generation, its counters set from the state."""
+    import neat
+
+    stagnation = cfg.stagnation_type(cfg.stagnation_config, neat.reporting.ReporterSet())
+    return cfg.reproduction_type(cfg.reproduction_config, neat.reporting.ReporterSet(), stagnation)
 
 
 def _unpickle(blob: np.ndarray, what: str):
