@@ -353,7 +353,7 @@ def outputs_at(nodes, n):
     return nodes[n, K_FSTATE] + 3 * nodes[n, K_NHID]
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def _step_network(nodes, links, params, n, fs, sv, xin, jbot):
     a, b, c = nodes[n, K_NIN], nodes[n, K_NHID], nodes[n, K_NOUT]
     i0 = nodes[n, K_IN]
@@ -406,7 +406,7 @@ def _step_preprogrammed(nodes, links, params, n, fs, ist, sv, wheels):
     wheels[1] = params[q + 1]
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
     """One control cycle from sensor vector `sv`: writes the wheel commands, returns the row of the primitive
     that produced them (the active leaf)."""

@@ -92,6 +92,7 @@ N_SENSORS = len(SENSORS)
 DUST0 = SENSORS.index("dust_0")
 BUTTON0 = SENSORS.index("button_left")
 N_RAYS = 7
+N_IR_RAYS = 4 * N_RAYS
 # JBotEvolver's ClosePhysicalObjects as EpuckLightSensor's config drives it (range=0.1): a light is due again
 # d / LIGHT_CHECK_SPEED cycles after a look (twice the simulator's 0.5 m/s top speed, per cycle), left out while
 # due later than LIGHT_VISIBLE cycles ahead (range / 0.1 m/s + 5) and back when due within LIGHT_RECHECK
@@ -108,75 +109,92 @@ def _region(geom, shape, outside, start, labels, s, x, y, layer_off):
     return labels[start[s] + layer_off + j * shape[s, 0] + i]
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def _ir_sensors(
     s, x, y, cos_t, sin_t, rects, cand_lo, cand_hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
     dist_cm, avg, ref, std, row_of, offsets, p, rng, vals, rays, near, out, rect_door, doors_open,
 ):  # fmt: skip
-    """The four IR readings: per ray the nearest valid hit, mapped through the sensor's row; mean of top 4."""
-    rdx = rays[0]
-    rdy = rays[1]
-    ridx = rays[2]
-    ridy = rays[3]
+    """The four IR readings: per ray the nearest valid hit, mapped through the sensor's row; mean of top 4.
+
+    All 4 x 7 rays are cast together against every rectangle within reach of the body: one loop over walls,
+    branch-free over the 28 rays, which vectorises.  A rectangle out of a ray's reach reads MISS, so testing
+    more of them than each sensor needs changes no reading."""
     ir_range = p[P_IR_RANGE]
     min_cos = p[P_IR_MIN_COS]
     noise = p[P_IR_NOISE] != 0.0
     jbot_sensors = p[P_JBOT_SENSORS] != 0.0
     for k in range(4):
-        # sensor origin on the body edge
+        # sensor origin on the body edge, its rays fanned about its axis
         sc = cos_t * sens_cos[k] - sin_t * sens_sin[k]
         ss = sin_t * sens_cos[k] + cos_t * sens_sin[k]
         ox = x + ROBOT_RADIUS * sc
         oy = y + ROBOT_RADIUS * ss
-        row = row_of[s, k]
+        for r in range(N_RAYS):
+            q = k * N_RAYS + r
+            rays[0, q] = ox
+            rays[1, q] = oy
+            rays[2, q] = sc * ray_cos[r] - ss * ray_sin[r]
+            rays[3, q] = ss * ray_cos[r] + sc * ray_sin[r]
+    for q in range(N_IR_RAYS):
+        rays[4, q] = inverse(rays[2, q])
+        rays[5, q] = inverse(rays[3, q])
+        vals[q] = MISS
+    # narrow phase: the rectangles within reach of any sensor (the sensors sit on the body edge)
+    reach = ir_range + ROBOT_RADIUS
+    n_near = 0
+    for c in range(cand_lo, cand_hi):
+        q = items[c]
+        if doors_open and rect_door[q]:
+            continue
+        ex = max(rects[q, 0] - x, 0.0, x - rects[q, 2])
+        ey = max(rects[q, 1] - y, 0.0, y - rects[q, 3])
+        if ex * ex + ey * ey <= reach * reach:
+            near[n_near] = q
+            n_near += 1
+    for c in range(n_near):
+        q = near[c]
+        x0 = rects[q, 0]
+        y0 = rects[q, 1]
+        x1 = rects[q, 2]
+        y1 = rects[q, 3]
+        for r in range(N_IR_RAYS):
+            t = ray_rect(
+                rays[0, r],
+                rays[1, r],
+                rays[2, r],
+                rays[3, r],
+                rays[4, r],
+                rays[5, r],
+                ir_range,
+                x0,
+                y0,
+                x1,
+                y1,
+                min_cos,
+            )
+            vals[r] = min(vals[r], t)
+    for k in range(4):
+        ref_k = ref[row_of[s, k]]
+        std_k = std[row_of[s, k]]
         gain = 1.0 + offsets[s, k]
-        # narrow phase: only rectangles within reach of this sensor's origin
-        n_near = 0
-        for c in range(cand_lo, cand_hi):
-            q = items[c]
-            if doors_open and rect_door[q]:
-                continue
-            ex = max(rects[q, 0] - ox, 0.0, ox - rects[q, 2])
-            ey = max(rects[q, 1] - oy, 0.0, oy - rects[q, 3])
-            if ex * ex + ey * ey <= ir_range * ir_range:
-                near[n_near] = q
-                n_near += 1
-        # broad loop over walls, narrow over rays: branch-free, so the ray loop vectorises
-        for r in range(N_RAYS):
-            rdx[r] = sc * ray_cos[r] - ss * ray_sin[r]
-            rdy[r] = ss * ray_cos[r] + sc * ray_sin[r]
-            ridx[r] = inverse(rdx[r])
-            ridy[r] = inverse(rdy[r])
-            vals[r] = MISS
-        for c in range(n_near):
-            q = near[c]
-            x0 = rects[q, 0]
-            y0 = rects[q, 1]
-            x1 = rects[q, 2]
-            y1 = rects[q, 3]
-            for r in range(N_RAYS):
-                t = ray_rect(ox, oy, rdx[r], rdy[r], ridx[r], ridy[r], ir_range, x0, y0, x1, y1, min_cos)
-                vals[r] = min(vals[r], t)
-        for r in range(N_RAYS):
+        v0 = k * N_RAYS
+        for r in range(v0, v0 + N_RAYS):
             if vals[r] > ir_range:
                 vals[r] = 0.0
                 continue
             d = vals[r] * 100.0
             z = normal(rng) if noise else 0.0
-            if jbot_sensors:
-                raw = ir_raw_jbot(dist_cm, ref[row], std[row], d, z)
-            else:
-                raw = ir_raw(dist_cm, ref[row], std[row], d, z)
+            raw = ir_raw_jbot(dist_cm, ref_k, std_k, d, z) if jbot_sensors else ir_raw(dist_cm, ref_k, std_k, d, z)
             vals[r] = raw_to_input(dist_cm, avg, raw * gain)
         # mean of the 4 highest of 7: insertion sort descending
-        for i in range(1, N_RAYS):
+        for i in range(v0 + 1, v0 + N_RAYS):
             v = vals[i]
             j = i - 1
-            while j >= 0 and vals[j] < v:
+            while j >= v0 and vals[j] < v:
                 vals[j + 1] = vals[j]
                 j -= 1
             vals[j + 1] = v
-        out[k] = 0.25 * (vals[0] + vals[1] + vals[2] + vals[3])
+        out[k] = 0.25 * (vals[v0] + vals[v0 + 1] + vals[v0 + 2] + vals[v0 + 3])
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
@@ -195,7 +213,7 @@ def _light_boost(ir, k, boost, rng, clamp, noise):
     ir[k] = min(1.0, v) if clamp else v
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def _jbot_lights(x, y, th, lights, l0, n_l, light_state, light_used, lrow, ldist, lref, lstd, cone_cos, rng,
                  noise, last, reading, t, sched, far, spos):  # fmt: skip
     """JBotEvolver's EpuckLightSensor over the lights that are on: sensors at +-90 deg on the body edge, a light
@@ -350,8 +368,8 @@ def run_kernel(
         wheels = np.zeros(3)
         trail = np.zeros((lag + 1, 2))
         sv = np.zeros(N_SENSORS)
-        vals = np.empty(N_RAYS)
-        rays = np.empty((4, N_RAYS))
+        vals = np.empty(N_IR_RAYS)
+        rays = np.empty((6, N_IR_RAYS))
         ir = np.empty(4)
         near_buf = np.empty(max_cand, dtype=np.int64)
         program_reset(nodes, prm, fs, ist)
