@@ -78,7 +78,7 @@ def ctrnn_reset(genome, a, b, c, rate, y, z, o, keep_outputs):
             o[k] = 0.0
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
 def ctrnn_step(genome, a, b, c, rate, y, z, o, inputs, jbot_compat):
     """One Euler step of 0.2: hidden deltas from the old states, then outputs from the new ones.
 
