@@ -188,7 +188,7 @@ def test_the_virtual_epucks_ir_reads_what_the_simulator_reads_at_the_same_pose(t
     the robot's runner turns them (hevo.controller.robot_io), against the batched simulator's inputs (the same
     ray casts and tables, JBotEvolver's under its rules).  They differ only by the robot's integer raw value:
     the avg row is not monotone at its far end (8.75 at 11 cm, 9.41 at 12 cm), so every input below 0.12
-    comes back as raw 9, input 0, on the real robot as here.  With noise on they differ from sample to sample."""
+    comes back as raw 9, input 0, on the real robot as here.  (The noise: the next test.)"""
     from dataclasses import replace
 
     import numpy as np
@@ -201,17 +201,49 @@ def test_the_virtual_epucks_ir_reads_what_the_simulator_reads_at_the_same_pose(t
     from hevo.sim.kernel import simulate
 
     still = compile_program(MoveForward(speed=0.5).node("still"))
-    diffs, noisy = [], []
+    diffs = []
     for cfg in range(4):
         robot = VirtualEpuck.for_task(task, seed=3, config=cfg)
         quiet = replace(robot.params, ir_noise=False, wheel_noise=0.0)
         _, rec = simulate(np.zeros((1, 0)), robot.batch, program=still, steps=1, params=quiet, record=1)
         inv = ir_inverse(robot.table)
-        for params, out in ((quiet, diffs), (robot.params, noisy)):
-            robot.params = params
-            raw = robot.prox()
-            got = np.array([ir_input(inv, raw[k]) / 4096 for k in IR_INDEX])
-            out.append(np.abs(got - rec.sensors[0, 0, :4]))
+        robot.params = quiet
+        raw = robot.prox()
+        got = np.array([ir_input(inv, raw[k]) / 4096 for k in IR_INDEX])
+        diffs.append(np.abs(got - rec.sensors[0, 0, :4]))
     diffs = np.concatenate(diffs)
     assert diffs.max() <= 0.12 and diffs.mean() <= 0.02, diffs
-    assert not np.allclose(np.concatenate(noisy), diffs)  # ir_noise on: the tables' noise
+
+
+@pytest.mark.parametrize("task", ["turn-left", "exit-room", "solve-maze"])
+def test_the_virtual_epuck_and_the_kernel_read_the_same_ir_and_the_same_noise(task):
+    """One sensor model (hevo.sim.sensors): at each sample's start pose the virtual e-puck's four modelled IR
+    sensors read what the batched simulator's read in its first cycle (to the last bits: the two are compiled
+    apart), noise off, and, from the episode's generator state after its first draws (the light sensors'
+    rows), noise on too."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from hevo.epuck import IR_INDEX
+    from hevo.robot.virtual import VirtualEpuck
+    from hevo.sim.kernel import ctrnn_program, draw_light_rows, simulate
+    from hevo.sim.tables import default_light_table
+
+    prog = ctrnn_program([0, 1, 2, 3], 2)  # a zero genome: the robot stands; nothing drawn before the sensors
+    noisy = []
+    for cfg in range(4):
+        robot = VirtualEpuck.for_task(task, seed=5, config=cfg)
+        for noise in (False, True):
+            params = replace(robot.params, ir_noise=noise)
+            _, rec = simulate(
+                np.zeros((1, prog.evolve_length)), robot.batch, program=prog, steps=1, params=params, record=1
+            )
+            state = np.array([robot.batch.seeds[0]], dtype=np.uint64)
+            if params.jbot_sensors:
+                draw_light_rows(state, default_light_table().ref.shape[0], np.zeros(2, dtype=np.int64))
+            robot.params, robot.ir_rng = params, state
+            got = robot.ir_inputs()[list(IR_INDEX)]
+            np.testing.assert_allclose(got, rec.sensors[0, 0, :4], rtol=0, atol=1e-12)  # compiled apart: last bits
+            noisy.append(got)
+    assert any((noisy[i] != noisy[i + 1]).any() for i in range(0, len(noisy), 2))  # the noise did something

@@ -118,6 +118,8 @@ def run(
 
 def _run(program, connect, duration_s, period_s, log, near, jbot_compat, ended, ir_table) -> Summary:
     ctrl = Controller(program, jbot_compat=jbot_compat)
+    ctrl.step(np.zeros(len(SENSORS)))  # compiled (or read from the cache) now, not in the link's first cycle
+    ctrl.reset()
     inv = ir_inverse(ir_table)  # the readings converted through the table the tree was evolved with
     flashes = (FlashDetector(), FlashDetector())
     logf = open(log, "w", buffering=1) if log else None  # noqa: SIM115 - line-buffered: a kill keeps every cycle

@@ -2,16 +2,16 @@
 ASCII and binary, e-puck2 sercom v2) answered by one robot in a pymunk world (rigid-body contacts: a second
 physics next to the batched simulator's push-out).
 
-The arena is one sample of a hevo task (the same walls, lights, start pose, region labels and sensor
-personality as the batched simulator); the sensor model is the same tables: per IR sensor 7 rays over 70 deg,
-0.14 m (pymunk segment queries, the first hit of each ray, ignored past 45 deg of incidence), each ray's reading
-from the sensor's reference row with its noise and gain, the mean of the 4 highest, reported as the calibrated
-raw value that the avg row maps back to that reading.  Ambient light: 3950 +- noise, 400 lower per unit of a
-light flash reading (the kernel's flash model: in band, in the cone, once per light).  Each speed command
-advances the world one control cycle (100 ms, in 10 sub-steps).  Without a command for 1 s the motors stop
-(a watchdog, so a lost link leaves the robot still).  A reply is held back for the time its request and its
-bytes take on a serial line at the configured baud rate (10 bits a byte; 115200 by default, the e-puck's
-Bluetooth link), so a runner meets the robot's timing, not a pseudo-terminal's.
+The arena is one sample of a hevo task (the same walls, lights, start pose, region labels and sensor personality as
+the batched simulator); the IR sensors are the batched simulator's own (hevo.sim.sensors: the same ray casts
+against the same rectangles, the same tables, noise and gain) read at the pymunk body's pose, reported as the
+calibrated raw value that the avg row maps back to that reading.  Ambient light: 3950 +- noise, 400 lower per unit
+of a light flash reading (hevo 0.1's flash model: in band, in the cone, once per light; not yet JBotEvolver's light
+sensor, which the kernel runs under its rules).  Each speed command advances the world one control cycle (100 ms, in
+10 sub-steps).  Without a command for 1 s the motors stop (a watchdog, so a lost link leaves the robot still).  A
+reply is held back for the time its request and its bytes take on a serial line at the configured baud rate (10
+bits a byte; 115200 by default, the e-puck's Bluetooth link), so a runner meets the robot's timing, not a
+pseudo-terminal's.
 """
 
 from __future__ import annotations
@@ -32,7 +32,8 @@ import pymunk
 from hevo.epuck import IR_DEG, IR_INDEX, STEP_M
 from hevo.evaluate import keyed
 from hevo.sim.params import SimParams
-from hevo.sim.tables import IRTable, default_ir_table, ir_raw, ir_raw_jbot, raw_to_input
+from hevo.sim.sensors import ir_at_pose
+from hevo.sim.tables import IRTable, default_ir_table
 from hevo.sim.world import AXLE, DT, REGION_ADVANCE, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS, SampleBatch
 from hevo.tasks import TASKS
 
@@ -62,6 +63,12 @@ class VirtualEpuck:
         self.batch = b = _one(batch, index)
         self.params = params
         self.rng = np.random.default_rng(seed)
+        self.rects = np.ascontiguousarray(b.rects[b.rect_start[0] : b.rect_start[1]])
+        # the kernel's four sensors (IR_INDEX) first, then the other four with the row of the one they mirror
+        self._ir_order = list(IR_INDEX) + [k for k in range(8) if k not in IR_INDEX]
+        mirror = [IR_INDEX.index(k) if k in IR_INDEX else k % 4 for k in self._ir_order]
+        self._ir_rows = np.array([b.ir_rows[0, m] for m in mirror], dtype=np.int64)
+        self._ir_offsets = np.array([b.ir_offsets[0, m] for m in mirror], dtype=np.float64)
         self.table = ir_table if ir_table is not None else default_ir_table()
         self.space = pymunk.Space()
         for x0, y0, x1, y1 in b.rects[b.rect_start[0] : b.rect_start[1]]:
@@ -74,7 +81,6 @@ class VirtualEpuck:
         self.shape = pymunk.Circle(self.body, ROBOT_RADIUS)
         self.shape.friction = 0.0
         self.space.add(self.body, self.shape)
-        self.walls = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ 1)
         self.shape.filter = pymunk.ShapeFilter(categories=1)
         # the wheels drag the body through joints of bounded force from a kinematic control body (pymunk's
         # top-down pattern): setting the body's velocity directly would override the contacts and let the
@@ -100,6 +106,8 @@ class VirtualEpuck:
         self.near_now = False
         self.near_cycle = -1  # the cycle near() last sensed in
         self.trail: deque[tuple[float, float]] = deque(maxlen=params.teammate_lag + 1)
+        # the IR noise's generator: hevo.sim.rng's state, as the kernel's episodes draw from
+        self.ir_rng = np.random.SeedSequence(seed).generate_state(1, np.uint64)
 
     @classmethod
     def for_task(
@@ -168,35 +176,26 @@ class VirtualEpuck:
             self.out.events.append("watchdog: motors stopped")
 
     # ---- sensors
-    def prox(self) -> list[int]:
-        t = self.table
-        b = self.batch
+    def ir_inputs(self) -> np.ndarray:
+        """What each of the 8 IR sensors reads, as a network input: the batched simulator's sensor model
+        (hevo.sim.sensors) at the body's pose, the kernel's four sensors first so that, from the same generator
+        state, they meet the kernel's noise draws."""
         x, y = self.body.position
-        th = self.body.angle
-        half = math.radians(self.params.ir_opening_deg) / 2
+        order = np.array(self._ir_order)
+        vals = ir_at_pose(
+            float(x), float(y), float(self.body.angle), self.rects, np.array(IR_DEG)[order], self._ir_rows,
+            self._ir_offsets, self.table.distances_cm, self.table.avg, self.table.ref, self.table.std,
+            self.params.to_array(), self.ir_rng,
+        )  # fmt: skip
+        out = np.empty(8)
+        out[order] = vals
+        return out
+
+    def prox(self) -> list[int]:
+        """The 8 calibrated raw values the robot reports: the avg row at the distance each reading stands for."""
+        t = self.table
         out = []
-        for k, deg in enumerate(IR_DEG):
-            a = th + math.radians(deg)
-            ox, oy = x + ROBOT_RADIUS * math.cos(a), y + ROBOT_RADIUS * math.sin(a)
-            sensor = IR_INDEX.index(k) if k in IR_INDEX else k % 4
-            row, gain = b.ir_rows[0, sensor], 1.0 + b.ir_offsets[0, sensor]
-            vals = []
-            for r in range(7):
-                ra = a - half + r * (2 * half / 6)
-                dx, dy = math.cos(ra), math.sin(ra)
-                q = self.space.segment_query_first(
-                    (ox, oy), (ox + dx * self.params.ir_range, oy + dy * self.params.ir_range), 0, self.walls
-                )
-                if q is None or -(dx * q.normal.x + dy * q.normal.y) < self.params.ir_min_cos:
-                    vals.append(0.0)
-                    continue
-                d_cm = q.alpha * self.params.ir_range * 100
-                z = self.rng.standard_normal() if self.params.ir_noise else 0.0  # the kernel's switches
-                table_raw = ir_raw_jbot if self.params.jbot_sensors else ir_raw
-                raw = table_raw(t.distances_cm, t.ref[row], t.std[row], d_cm, z)
-                vals.append(raw_to_input(t.distances_cm, t.avg, raw * gain))
-            v = float(np.mean(sorted(vals, reverse=True)[:4]))
-            # the calibrated raw value the robot reports: the avg row at the distance this reading stands for
+        for v in self.ir_inputs():
             d = t.distances_cm[-1] * (1 - v)
             floor = int(self.rng.integers(0, 6)) if self.params.ir_noise else 0  # what a robot reads of nothing
             out.append(int(round(np.interp(d, t.distances_cm, t.avg))) if v > 0 else floor)
@@ -285,7 +284,7 @@ class Server:
         self.path = os.ttyname(self.slave)
         self.replies = 0
         self.received = 0  # request bytes since the last reply
-        robot.prox(), robot.ambient()  # load the compiled sensor-table functions before the first request
+        robot.prox(), robot.ambient()  # load the compiled sensor model before the first request
 
     def _send(self, data: bytes) -> None:
         """Reply `data` once it and the request bytes before it would have crossed the serial line."""

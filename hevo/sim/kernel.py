@@ -29,7 +29,7 @@ from hevo.controller.program import (
     program_reset,
     program_step,
 )
-from hevo.sim.geometry import GRID_CELL, MISS, grid_cell, inverse, push_out, ray_rect
+from hevo.sim.geometry import GRID_CELL, grid_cell, push_out
 from hevo.sim.jitopts import FASTMATH
 from hevo.sim.outcomes import Outcomes, Recording
 from hevo.sim.params import (
@@ -42,10 +42,8 @@ from hevo.sim.params import (
     P_DUST_PERIOD,
     P_DUST_RANGE,
     P_END_ON_COLLISION,
-    P_IR_MIN_COS,
     P_IR_NOISE,
     P_IR_OPENING,
-    P_IR_RANGE,
     P_JBOT,
     P_JBOT_SENSORS,
     P_LIGHT_BAND,
@@ -62,14 +60,12 @@ from hevo.sim.params import (
     SimParams,
 )
 from hevo.sim.rng import normal, uniform
+from hevo.sim.sensors import N_IR_RAYS, directions, ir_sensors, ray_fan
 from hevo.sim.tables import (
     IRTable,
     default_ir_table,
     default_light_table,
-    ir_raw,
-    ir_raw_jbot,
     light_input,
-    raw_to_input,
 )
 from hevo.sim.world import (
     AXLE,
@@ -91,8 +87,6 @@ from hevo.sim.world import (
 N_SENSORS = len(SENSORS)
 DUST0 = SENSORS.index("dust_0")
 BUTTON0 = SENSORS.index("button_left")
-N_RAYS = 7
-N_IR_RAYS = 4 * N_RAYS
 # JBotEvolver's ClosePhysicalObjects as EpuckLightSensor's config drives it (range=0.1): a light is due again
 # d / LIGHT_CHECK_SPEED cycles after a look (twice the simulator's 0.5 m/s top speed, per cycle), left out while
 # due later than LIGHT_VISIBLE cycles ahead (range / 0.1 m/s + 5) and back when due within LIGHT_RECHECK
@@ -107,94 +101,6 @@ def _region(geom, shape, outside, start, labels, s, x, y, layer_off):
     if i < 0 or j < 0 or i >= shape[s, 0] or j >= shape[s, 1]:
         return outside[s]
     return labels[start[s] + layer_off + j * shape[s, 0] + i]
-
-
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def _ir_sensors(
-    s, x, y, cos_t, sin_t, rects, cand_lo, cand_hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
-    dist_cm, avg, ref, std, row_of, offsets, p, rng, vals, rays, near, out, rect_door, doors_open,
-):  # fmt: skip
-    """The four IR readings: per ray the nearest valid hit, mapped through the sensor's row; mean of top 4.
-
-    All 4 x 7 rays are cast together against every rectangle within reach of the body: one loop over walls,
-    branch-free over the 28 rays, which vectorises.  A rectangle out of a ray's reach reads MISS, so testing
-    more of them than each sensor needs changes no reading."""
-    ir_range = p[P_IR_RANGE]
-    min_cos = p[P_IR_MIN_COS]
-    noise = p[P_IR_NOISE] != 0.0
-    jbot_sensors = p[P_JBOT_SENSORS] != 0.0
-    for k in range(4):
-        # sensor origin on the body edge, its rays fanned about its axis
-        sc = cos_t * sens_cos[k] - sin_t * sens_sin[k]
-        ss = sin_t * sens_cos[k] + cos_t * sens_sin[k]
-        ox = x + ROBOT_RADIUS * sc
-        oy = y + ROBOT_RADIUS * ss
-        for r in range(N_RAYS):
-            q = k * N_RAYS + r
-            rays[0, q] = ox
-            rays[1, q] = oy
-            rays[2, q] = sc * ray_cos[r] - ss * ray_sin[r]
-            rays[3, q] = ss * ray_cos[r] + sc * ray_sin[r]
-    for q in range(N_IR_RAYS):
-        rays[4, q] = inverse(rays[2, q])
-        rays[5, q] = inverse(rays[3, q])
-        vals[q] = MISS
-    # narrow phase: the rectangles within reach of any sensor (the sensors sit on the body edge)
-    reach = ir_range + ROBOT_RADIUS
-    n_near = 0
-    for c in range(cand_lo, cand_hi):
-        q = items[c]
-        if doors_open and rect_door[q]:
-            continue
-        ex = max(rects[q, 0] - x, 0.0, x - rects[q, 2])
-        ey = max(rects[q, 1] - y, 0.0, y - rects[q, 3])
-        if ex * ex + ey * ey <= reach * reach:
-            near[n_near] = q
-            n_near += 1
-    for c in range(n_near):
-        q = near[c]
-        x0 = rects[q, 0]
-        y0 = rects[q, 1]
-        x1 = rects[q, 2]
-        y1 = rects[q, 3]
-        for r in range(N_IR_RAYS):
-            t = ray_rect(
-                rays[0, r],
-                rays[1, r],
-                rays[2, r],
-                rays[3, r],
-                rays[4, r],
-                rays[5, r],
-                ir_range,
-                x0,
-                y0,
-                x1,
-                y1,
-                min_cos,
-            )
-            vals[r] = min(vals[r], t)
-    for k in range(4):
-        ref_k = ref[row_of[s, k]]
-        std_k = std[row_of[s, k]]
-        gain = 1.0 + offsets[s, k]
-        v0 = k * N_RAYS
-        for r in range(v0, v0 + N_RAYS):
-            if vals[r] > ir_range:
-                vals[r] = 0.0
-                continue
-            d = vals[r] * 100.0
-            z = normal(rng) if noise else 0.0
-            raw = ir_raw_jbot(dist_cm, ref_k, std_k, d, z) if jbot_sensors else ir_raw(dist_cm, ref_k, std_k, d, z)
-            vals[r] = raw_to_input(dist_cm, avg, raw * gain)
-        # mean of the 4 highest of 7: insertion sort descending
-        for i in range(v0 + 1, v0 + N_RAYS):
-            v = vals[i]
-            j = i - 1
-            while j >= v0 and vals[j] < v:
-                vals[j + 1] = vals[j]
-                j -= 1
-            vals[j + 1] = v
-        out[k] = 0.25 * (vals[v0] + vals[v0 + 1] + vals[v0 + 2] + vals[v0 + 3])
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
@@ -326,19 +232,8 @@ def run_kernel(
     root_slot = nodes[0, K_ISTATE]
     lag = int(p[P_TEAMMATE_LAG])
     jbot = p[P_JBOT] != 0.0
-    half = np.radians(p[P_IR_OPENING]) / 2.0
-    ray_cos = np.empty(N_RAYS)
-    ray_sin = np.empty(N_RAYS)
-    for r in range(N_RAYS):
-        a = -half + r * (2.0 * half / (N_RAYS - 1))
-        ray_cos[r] = np.cos(a)
-        ray_sin[r] = np.sin(a)
-    sens_cos = np.empty(4)
-    sens_sin = np.empty(4)
-    for k in range(4):
-        a = np.radians(IR_ANGLES_DEG_ARR[k])
-        sens_cos[k] = np.cos(a)
-        sens_sin[k] = np.sin(a)
+    ray_cos, ray_sin = ray_fan(p[P_IR_OPENING])
+    sens_cos, sens_sin = directions(IR_ANGLES_DEG_ARR)
     cone_cos = np.cos(np.radians(p[P_LIGHT_CONE]))
     latch_steps = int(p[P_LIGHT_LATCH])
     max_speed = p[P_MAX_SPEED]
@@ -458,9 +353,9 @@ def run_kernel(
             if c >= 0:
                 lo = cell_start[c]
                 hi = cell_start[c + 1]
-            _ir_sensors(
+            ir_sensors(
                 s, x, y, cos_t, sin_t, rects, lo, hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
-                dist_cm, avg, ref, std, ir_rows, ir_offsets, p, rng, vals, rays, near_buf, ir, rect_door, doors_open,
+                dist_cm, avg, ref, std, ir_rows, ir_offsets, p, rng, vals, rays, near_buf, ir, rect_door, doors_open, 4,
             )  # fmt: skip
             # light flashes: side 0 = left (+90 deg), side 1 = right (-90 deg)
             crossed = p[P_LIGHT_CROSSED] != 0.0

@@ -1,0 +1,158 @@
+"""The IR sensors: ray casts against the arena's rectangles read through the sensor tables (docs/simulator.md).
+
+One definition for the batched kernel (hevo/sim/kernel.py inlines `ir_sensors` into its step) and the virtual
+e-puck (hevo/robot/virtual.py calls `ir_at_pose` at its pymunk body's pose), so both read the same values at
+the same pose and, from the same generator state, the same noise.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from hevo.sim.geometry import MISS, inverse, ray_rect
+from hevo.sim.jitopts import FASTMATH
+from hevo.sim.params import P_IR_MIN_COS, P_IR_NOISE, P_IR_OPENING, P_IR_RANGE, P_JBOT_SENSORS
+from hevo.sim.rng import normal
+from hevo.sim.tables import ir_raw, ir_raw_jbot, raw_to_input
+from hevo.sim.world import ROBOT_RADIUS
+
+N_RAYS = 7  # per sensor, fanned over its opening
+N_IR_RAYS = 4 * N_RAYS  # the kernel's four sensors
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def ray_fan(opening_deg):
+    """Cosine and sine of each ray's angle from its sensor's axis: N_RAYS evenly over the opening."""
+    half = np.radians(opening_deg) / 2.0
+    ray_cos = np.empty(N_RAYS)
+    ray_sin = np.empty(N_RAYS)
+    for r in range(N_RAYS):
+        a = -half + r * (2.0 * half / (N_RAYS - 1))
+        ray_cos[r] = np.cos(a)
+        ray_sin[r] = np.sin(a)
+    return ray_cos, ray_sin
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def directions(angles_deg):
+    """Cosine and sine of each sensor's angle on the body, from forward, left positive."""
+    n = angles_deg.shape[0]
+    c = np.empty(n)
+    s = np.empty(n)
+    for k in range(n):
+        a = np.radians(angles_deg[k])
+        c[k] = np.cos(a)
+        s[k] = np.sin(a)
+    return c, s
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def ir_sensors(
+    s, x, y, cos_t, sin_t, rects, cand_lo, cand_hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
+    dist_cm, avg, ref, std, row_of, offsets, p, rng, vals, rays, near, out, rect_door, doors_open, n_sens,
+):  # fmt: skip
+    """The IR readings of the first `n_sens` sensors of `sens_cos`/`sens_sin` (the kernel's four, passed as a
+    constant that the inlined loops unroll over; the virtual e-puck's eight): per ray the nearest valid hit,
+    mapped through the sensor's row; the mean of the top 4 of 7 rays.
+
+    All the rays (4 x 7 in the kernel) are cast together against every rectangle within reach of the body: one
+    loop over walls, branch-free over the rays, which vectorises.  A rectangle out of a ray's reach reads MISS,
+    so testing more of them than each sensor needs changes no reading."""
+    ir_range = p[P_IR_RANGE]
+    min_cos = p[P_IR_MIN_COS]
+    noise = p[P_IR_NOISE] != 0.0
+    jbot_sensors = p[P_JBOT_SENSORS] != 0.0
+    n_rays = n_sens * N_RAYS
+    for k in range(n_sens):
+        # sensor origin on the body edge, its rays fanned about its axis
+        sc = cos_t * sens_cos[k] - sin_t * sens_sin[k]
+        ss = sin_t * sens_cos[k] + cos_t * sens_sin[k]
+        ox = x + ROBOT_RADIUS * sc
+        oy = y + ROBOT_RADIUS * ss
+        for r in range(N_RAYS):
+            q = k * N_RAYS + r
+            rays[0, q] = ox
+            rays[1, q] = oy
+            rays[2, q] = sc * ray_cos[r] - ss * ray_sin[r]
+            rays[3, q] = ss * ray_cos[r] + sc * ray_sin[r]
+    for q in range(n_rays):
+        rays[4, q] = inverse(rays[2, q])
+        rays[5, q] = inverse(rays[3, q])
+        vals[q] = MISS
+    # narrow phase: the rectangles within reach of any sensor (the sensors sit on the body edge)
+    reach = ir_range + ROBOT_RADIUS
+    n_near = 0
+    for c in range(cand_lo, cand_hi):
+        q = items[c]
+        if doors_open and rect_door[q]:
+            continue
+        ex = max(rects[q, 0] - x, 0.0, x - rects[q, 2])
+        ey = max(rects[q, 1] - y, 0.0, y - rects[q, 3])
+        if ex * ex + ey * ey <= reach * reach:
+            near[n_near] = q
+            n_near += 1
+    for c in range(n_near):
+        q = near[c]
+        x0 = rects[q, 0]
+        y0 = rects[q, 1]
+        x1 = rects[q, 2]
+        y1 = rects[q, 3]
+        for r in range(n_rays):
+            t = ray_rect(
+                rays[0, r],
+                rays[1, r],
+                rays[2, r],
+                rays[3, r],
+                rays[4, r],
+                rays[5, r],
+                ir_range,
+                x0,
+                y0,
+                x1,
+                y1,
+                min_cos,
+            )
+            vals[r] = min(vals[r], t)
+    for k in range(n_sens):
+        ref_k = ref[row_of[s, k]]
+        std_k = std[row_of[s, k]]
+        gain = 1.0 + offsets[s, k]
+        v0 = k * N_RAYS
+        for r in range(v0, v0 + N_RAYS):
+            if vals[r] > ir_range:
+                vals[r] = 0.0
+                continue
+            d = vals[r] * 100.0
+            z = normal(rng) if noise else 0.0
+            raw = ir_raw_jbot(dist_cm, ref_k, std_k, d, z) if jbot_sensors else ir_raw(dist_cm, ref_k, std_k, d, z)
+            vals[r] = raw_to_input(dist_cm, avg, raw * gain)
+        # mean of the 4 highest of 7: insertion sort descending
+        for i in range(v0 + 1, v0 + N_RAYS):
+            v = vals[i]
+            j = i - 1
+            while j >= v0 and vals[j] < v:
+                vals[j + 1] = vals[j]
+                j -= 1
+            vals[j + 1] = v
+        out[k] = 0.25 * (vals[v0] + vals[v0 + 1] + vals[v0 + 2] + vals[v0 + 3])
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def ir_at_pose(x, y, th, rects, angles_deg, rows, offsets, dist_cm, avg, ref, std, p, rng):
+    """The readings of IR sensors at `angles_deg` (their reference rows and gain offsets beside them) of a robot
+    at (x, y, th) among `rects`, every rectangle a candidate: the kernel's computation at one pose.  Noise, when
+    `p` has it on, is drawn from `rng` (hevo.sim.rng's state) sensor by sensor in the order given."""
+    n = angles_deg.shape[0]
+    ray_cos, ray_sin = ray_fan(p[P_IR_OPENING])
+    sens_cos, sens_sin = directions(angles_deg)
+    n_rects = rects.shape[0]
+    items = np.arange(n_rects)
+    out = np.empty(n)
+    ir_sensors(
+        0, x, y, np.cos(th), np.sin(th), rects, 0, n_rects, items, ray_cos, ray_sin, sens_cos, sens_sin,
+        dist_cm, avg, ref, std, rows.reshape(1, n), offsets.reshape(1, n), p, rng, np.empty(n * N_RAYS),
+        np.empty((6, n * N_RAYS)), np.empty(max(n_rects, 1), dtype=np.int64), out, np.zeros(max(n_rects, 1),
+        dtype=np.bool_), False, n,
+    )  # fmt: skip
+    return out
