@@ -11,12 +11,18 @@ collisions so every controller does the same number of steps) run with
 and prints robot steps per second and each hierarchy's throughput as a ratio of the plain one, measured in
 this run.  The issue's target: hybrid within 2x of plain (ratio >= 0.5).
 
-    python tools/bench_tree.py [--json] [--repeat N]
+`--parts` also prints where a plain step's time goes, by knocking parts out of the same run: a controller
+that costs nothing (a fixed forward reflex), then the IR noise off, then the IR range cut to 0.1 mm (no ray
+reaches a wall); the differences are the controller, the IR noise draws and the ray casts with their table
+lookups.
+
+    python tools/bench_tree.py [--json] [--repeat N] [--parts]
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import time
 
@@ -24,7 +30,15 @@ import numpy as np
 
 from hevo.controller.ctrnn import Layout
 from hevo.controller.preprogrammed import FollowWall, Turn
-from hevo.controller.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, Program, compile_program
+from hevo.controller.program import (
+    KIND_ARBITRATOR,
+    KIND_PREPROGRAMMED,
+    KIND_PRIMITIVE,
+    PP_LINEAR,
+    Node,
+    Program,
+    compile_program,
+)
 from hevo.evaluate import keyed
 from hevo.sim.kernel import SimParams, ctrnn_program, simulate
 from hevo.tasks import SolveMaze
@@ -80,6 +94,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--parts", action="store_true", help="also where a plain step's time goes (knock-outs)")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     task = SolveMaze()
@@ -93,6 +108,17 @@ def main() -> None:
     plain = result["steps_per_s"]["plain"]
     result["ratio_to_plain"] = {k: round(v / plain, 3) for k, v in result["steps_per_s"].items()}
     result["hybrid_within_2x"] = result["ratio_to_plain"]["hybrid"] >= 0.5
+    if args.parts:
+        fwd = compile_program(Node("forward", KIND_PREPROGRAMMED, [], 0, params=np.array([0.9, 0.9]), pp=PP_LINEAR))
+        none = np.zeros((GENOMES, 0))
+        cases = {
+            "controller costs nothing": params,
+            "and no IR noise": dataclasses.replace(params, ir_noise=False),
+            "and no ray reaches a wall": dataclasses.replace(params, ir_noise=False, ir_range=1e-4),
+        }
+        result["ns_per_step"] = {"plain": round(1e9 / plain)}
+        for name, prm in cases.items():
+            result["ns_per_step"][name] = round(1e9 / rate(fwd, none, batch, prm, args.repeat))
     if args.json:
         print(json.dumps(result))
         return
@@ -100,6 +126,8 @@ def main() -> None:
     for k, v in result["steps_per_s"].items():
         print(f"  {k:7s} {v / 1e6:6.2f} M robot steps/s  ({result['ratio_to_plain'][k]:.2f} x plain)")
     print(f"  hybrid within 2x of plain: {result['hybrid_within_2x']}")
+    for k, v in result.get("ns_per_step", {}).items():
+        print(f"  {k:26s} {v:6d} ns a step")
 
 
 if __name__ == "__main__":
