@@ -66,6 +66,7 @@ class VirtualEpuck:
         self.rects = np.ascontiguousarray(b.rects[b.rect_start[0] : b.rect_start[1]])
         # the kernel's four sensors (IR_INDEX) first, then the other four with the row of the one they mirror
         self._ir_order = list(IR_INDEX) + [k for k in range(8) if k not in IR_INDEX]
+        self._ir_angles = np.array([IR_DEG[k] for k in self._ir_order])
         mirror = [IR_INDEX.index(k) if k in IR_INDEX else k % 4 for k in self._ir_order]
         self._ir_rows = np.array([b.ir_rows[0, m] for m in mirror], dtype=np.int64)
         self._ir_offsets = np.array([b.ir_offsets[0, m] for m in mirror], dtype=np.float64)
@@ -181,14 +182,13 @@ class VirtualEpuck:
         (hevo.sim.sensors) at the body's pose, the kernel's four sensors first so that, from the same generator
         state, they meet the kernel's noise draws."""
         x, y = self.body.position
-        order = np.array(self._ir_order)
         vals = ir_at_pose(
-            float(x), float(y), float(self.body.angle), self.rects, np.array(IR_DEG)[order], self._ir_rows,
+            float(x), float(y), float(self.body.angle), self.rects, self._ir_angles, self._ir_rows,
             self._ir_offsets, self.table.distances_cm, self.table.avg, self.table.ref, self.table.std,
             self.params.to_array(), self.ir_rng,
         )  # fmt: skip
         out = np.empty(8)
-        out[order] = vals
+        out[self._ir_order] = vals
         return out
 
     def prox(self) -> list[int]:
