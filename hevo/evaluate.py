@@ -14,7 +14,8 @@ import numpy as np
 
 from hevo.config import NodeConfig
 from hevo.controller.program import KIND_PRIMITIVE, NET_NEAT, Node, Program, compile_program
-from hevo.sim.kernel import Outcomes, Recording, ctrnn_program, simulate
+from hevo.sim.kernel import ctrnn_program, simulate
+from hevo.sim.outcomes import Outcomes, Recording
 from hevo.sim.world import SampleBatch
 from hevo.tasks import Task
 from hevo.tasks.fitness import f_derived

@@ -227,7 +227,8 @@ def test_the_virtual_epuck_and_the_kernel_read_the_same_ir_and_the_same_noise(ta
 
     from hevo.epuck import IR_INDEX
     from hevo.robot.virtual import VirtualEpuck
-    from hevo.sim.kernel import ctrnn_program, draw_light_rows, simulate
+    from hevo.sim.kernel import ctrnn_program, simulate
+    from hevo.sim.light import draw_light_rows
     from hevo.sim.tables import default_light_table
 
     prog = ctrnn_program([0, 1, 2, 3], 2)  # a zero genome: the robot stands; nothing drawn before the sensors
@@ -241,9 +242,38 @@ def test_the_virtual_epuck_and_the_kernel_read_the_same_ir_and_the_same_noise(ta
             )
             state = np.array([robot.batch.seeds[0]], dtype=np.uint64)
             if params.jbot_sensors:
-                draw_light_rows(state, default_light_table().ref.shape[0], np.zeros(2, dtype=np.int64))
+                draw_light_rows(state, default_light_table().ref.shape[0], np.zeros((2, 7)))
             robot.params, robot.ir_rng = params, state
             got = robot.ir_inputs()[list(IR_INDEX)]
             np.testing.assert_allclose(got, rec.sensors[0, 0, :4], rtol=0, atol=1e-12)  # compiled apart: last bits
             noisy.append(got)
     assert any((noisy[i] != noisy[i + 1]).any() for i in range(0, len(noisy), 2))  # the noise did something
+
+
+@pytest.mark.parametrize("jbot", [False, True])
+def test_the_virtual_epuck_senses_lights_as_the_kernel_does(jbot):
+    """The virtual e-puck's light readings and the IR they raise are the kernel's (hevo.sim.light), at a pose
+    where the right light sensor sees a light: both light models, noise off."""
+    from dataclasses import replace
+
+    import numpy as np
+    from conftest import QUIET, arena
+
+    from hevo.epuck import IR_INDEX
+    from hevo.robot.virtual import VirtualEpuck
+    from hevo.sim.kernel import ctrnn_program, simulate
+    from hevo.sim.world import ROBOT_RADIUS
+
+    params = replace(QUIET, jbot_sensors=jbot, light_cone_deg=22.5 if jbot else 45.0)
+    batch = arena([], (0.0, 0.3, np.pi / 2), lights=[(ROBOT_RADIUS + 0.02, 0.3)])
+    prog = ctrnn_program([0, 1, 2, 3], 2)
+    _, rec = simulate(np.zeros((1, prog.evolve_length)), batch, program=prog, steps=2, params=params, record=1)
+    robot = VirtualEpuck(batch, 0, params)  # a zero genome stands still: the virtual robot gets (0, 0)
+    for t in range(2):  # JBotEvolver's boost comes from the light sensors' last cycle: look at two
+        robot.sense()
+        assert robot.light_now.tolist() == rec.sensors[0, t, 4:6].tolist() and robot.light_now[1] == 1.0
+        np.testing.assert_allclose(robot.ir_now[list(IR_INDEX)], rec.sensors[0, t, :4], rtol=0, atol=1e-12)
+        amb = robot.ambient()
+        assert amb[2] < 3600 and amb[5] > 3900  # the right sensor's ambient falls
+        robot.step(0, 0)
+    assert rec.sensors[0, 1, 2] > 0.0  # the boost on the lateral IR across (light_ir_crossed)

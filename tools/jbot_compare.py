@@ -99,14 +99,14 @@ def hybrid_genomes(hidden: int = 10) -> list[np.ndarray]:
 
 def light_seed(rows) -> int:
     """A noise seed whose episode stream draws these light-table rows for the two light sensors
-    (hevo.sim.kernel.draw_light_rows; noise off, nothing else of the episode depends on the seed)."""
-    from hevo.sim.kernel import draw_light_rows
+    (hevo.sim.light.draw_light_rows; noise off, nothing else of the episode depends on the seed)."""
+    from hevo.sim.light import ROW, draw_light_rows, new_light_state
     from hevo.sim.tables import default_light_table
 
-    n_rows, got = default_light_table().ref.shape[0], np.zeros(2, dtype=np.int64)
+    n_rows, (_, eyes) = default_light_table().ref.shape[0], new_light_state(0)
     for seed in range(1, 10_000):
-        draw_light_rows(np.array([seed], dtype=np.uint64), n_rows, got)
-        if list(got) == list(rows):
+        draw_light_rows(np.array([seed], dtype=np.uint64), n_rows, eyes)
+        if [int(r) for r in eyes[:, ROW]] == list(rows):
             return seed
     raise RuntimeError(f"no seed draws light rows {rows}")
 

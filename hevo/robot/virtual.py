@@ -6,12 +6,13 @@ The arena is one sample of a hevo task (the same walls, lights, start pose, regi
 the batched simulator); the IR sensors are the batched simulator's own (hevo.sim.sensors: the same ray casts
 against the same rectangles, the same tables, noise and gain) read at the pymunk body's pose, reported as the
 calibrated raw value that the avg row maps back to that reading.  Ambient light: 3950 +- noise, 400 lower per unit
-of a light flash reading (hevo 0.1's flash model: in band, in the cone, once per light; not yet JBotEvolver's light
-sensor, which the kernel runs under its rules).  Each speed command advances the world one control cycle (100 ms, in
-10 sub-steps).  Without a command for 1 s the motors stop (a watchdog, so a lost link leaves the robot still).  A
-reply is held back for the time its request and its bytes take on a serial line at the configured baud rate (10
-bits a byte; 115200 by default, the e-puck's Bluetooth link), so a runner meets the robot's timing, not a
-pseudo-terminal's.
+of what the batched simulator's light sensor reads (hevo.sim.light, under the task's rules), which also raises
+the lateral IR readings as in the simulator.  The near-robot sensor and the end of an episode (collision, goal,
+phases, wrong way) are the simulator's too (hevo.sim.sensors.near_robot, hevo.sim.rules).  Each speed command
+advances the world one control cycle (100 ms, in 10 sub-steps).  Without a command for 1 s the motors stop (a
+watchdog, so a lost link leaves the robot still).  A reply is held back for the time its request and its bytes
+take on a serial line at the configured baud rate (10 bits a byte; 115200 by default, the e-puck's Bluetooth
+link), so a runner meets the robot's timing, not a pseudo-terminal's.
 """
 
 from __future__ import annotations
@@ -22,7 +23,6 @@ import os
 import select
 import time
 import tty
-from collections import deque
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -31,14 +31,17 @@ import pymunk
 
 from hevo.epuck import IR_DEG, IR_INDEX, STEP_M
 from hevo.evaluate import keyed
+from hevo.sim.light import draw_light_rows, light_sensors, new_light_state
 from hevo.sim.params import SimParams
-from hevo.sim.sensors import ir_at_pose
-from hevo.sim.tables import IRTable, default_ir_table
-from hevo.sim.world import AXLE, DT, REGION_ADVANCE, REGION_GOAL, REGION_WRONG, ROBOT_RADIUS, SampleBatch
+from hevo.sim.rules import RUNNING, region, sample_rules
+from hevo.sim.sensors import ir_at_pose, near_robot
+from hevo.sim.tables import IRTable, default_ir_table, default_light_table
+from hevo.sim.world import AXLE, COLLIDED, DT, REACHED_GOAL, ROBOT_RADIUS, SENSORS, WRONG_WAY, SampleBatch
 from hevo.tasks import TASKS
 
 AMBIENT_DARK = 3950
 AMBIENT_PER_FLASH = 400
+STATUS = {COLLIDED: "collided", REACHED_GOAL: "solved", WRONG_WAY: "wrong-way"}
 WATCHDOG_S = 1.0
 REOPEN_WAIT_S = 3.0  # how long a closed line may stay closed before the runner counts as gone
 
@@ -94,10 +97,9 @@ class VirtualEpuck:
         self.space.add(self.control, pivot, gear)
         self.speeds = (0, 0)  # steps/s commanded
         self.out = Outcome()
-        lights = b.lights[b.light_start[0] : b.light_start[1]]
-        self.lights = [list(p) for p in lights]
-        self.light_state = [0] * len(lights)
-        self.light_used = [False] * len(lights)
+        self.lights = np.ascontiguousarray(b.lights[b.light_start[0] : b.light_start[1]])
+        self.light_table = default_light_table()
+        self.lamps, self.eyes = new_light_state(len(self.lights))
         self.last_cmd = time.monotonic()
         # a task in phases (the rescue): region layer and waypoint per phase; the teammate, once found, trails
         self.n_phases = int(b.n_phases[0])
@@ -106,9 +108,15 @@ class VirtualEpuck:
         self.near_seen = self.near_lost = False
         self.near_now = False
         self.near_cycle = -1  # the cycle near() last sensed in
-        self.trail: deque[tuple[float, float]] = deque(maxlen=params.teammate_lag + 1)
-        # the IR noise's generator: hevo.sim.rng's state, as the kernel's episodes draw from
+        self.trail = np.zeros((params.teammate_lag + 1, 2))  # the robot's positions, as the kernel keeps them
+        # the sensor noise's generator: hevo.sim.rng's state, as the kernel's episodes draw from; the light
+        # sensors' table rows are its first draws, as in the kernel
         self.ir_rng = np.random.SeedSequence(seed).generate_state(1, np.uint64)
+        if params.jbot_sensors:
+            draw_light_rows(self.ir_rng, self.light_table.ref.shape[0], self.eyes)
+        self.sensed_cycle = -1  # the cycle sense() last ran in
+        self.ir_now = np.zeros(8)
+        self.light_now = np.zeros(2)
 
     @classmethod
     def for_task(
@@ -137,39 +145,42 @@ class VirtualEpuck:
             self.control.angular_velocity = (vr - vl) / AXLE
             self.space.step(DT / 10)
             hit = hit or bool(self.space.shape_query(self.shape))
+        if self.params.teammate_lag > 0:
+            self.trail[self.out.cycles % len(self.trail)] = tuple(self.body.position)
         self.out.cycles += 1
         if hit:
             self.out.collisions += 1
-        if self.params.teammate_lag > 0:
-            self.trail.append(tuple(self.body.position))
         self._update_outcome(hit)
 
     def _update_outcome(self, hit: bool) -> None:
-        """The kernel's end-of-cycle rules: collision, then the region under the robot in the current phase."""
+        """The kernel's end-of-cycle rules (hevo.sim.rules.sample_rules) at the body's pose."""
         if self.out.status != "running":
             return
         b = self.batch
-        x, y = self.body.position
-        g = b.region_geom[0]
-        i, j = int(math.floor((x - g[0]) / g[2])), int(math.floor((y - g[1]) / g[3]))
-        nx, ny = b.region_shape[0]
-        layer = self.out.phase * nx * ny
-        lab = (
-            b.region_outside[0]
-            if not (0 <= i < nx and 0 <= j < ny)
-            else b.region_labels[b.region_start[0] + layer + j * nx + i]
-        )
-        advance = lab == REGION_ADVANCE or (self.near_now and self.out.phase == b.phase_on_near[0])
-        if hit and self.params.end_on_collision:
-            self.out.status = "collided"
-        elif advance and self.out.phase + 1 < self.n_phases:
-            self.out.phase += 1
-            self.goal = b.waypoints[0, self.out.phase]
-        elif lab == REGION_GOAL:
-            self.out.status = "solved"
-        elif lab == REGION_WRONG:
-            self.out.status = "wrong-way"
+        x, y = (float(v) for v in self.body.position)
+        layer = self.out.phase * int(b.region_shape[0, 0] * b.region_shape[0, 1])
+        lab = region(b.region_geom, b.region_shape, b.region_outside, b.region_start, b.region_labels, 0, x, y, layer)
+        d = math.hypot(x - self.goal[0], y - self.goal[1])
+        at_goal = bool(b.goal_radius[0] > 0.0 and d - ROBOT_RADIUS <= b.goal_radius[0])
+        status, phase = sample_rules(
+            hit, self.params.end_on_collision, at_goal, lab, self.near_now, self.out.phase, self.n_phases,
+            int(b.phase_on_near[0]),
+        )  # fmt: skip
+        if status != RUNNING:
+            self.out.status = STATUS[status]
+        elif phase != self.out.phase:
+            self.out.phase = phase
+            self.goal = b.waypoints[0, phase]
         self.out.final_dist = float(math.hypot(x - self.goal[0], y - self.goal[1]))
+
+    def warm(self) -> None:
+        """Load (or compile) the simulator's compiled sensors and rules now, not within a request's time: this
+        cycle's readings, and the rules on throwaway state."""
+        self.sense()
+        b = self.batch
+        region(b.region_geom, b.region_shape, b.region_outside, b.region_start, b.region_labels, 0, 0.0, 0.0, 0)
+        sample_rules(False, False, False, 0, False, 0, 1, -1)
+        near_robot(0, 0.0, 0.0, 0.0, 0.0, False, False, self.trail.copy(), 0, 0.0)
 
     def watchdog(self) -> None:
         if self.speeds != (0, 0) and time.monotonic() - self.last_cmd > WATCHDOG_S:
@@ -178,9 +189,9 @@ class VirtualEpuck:
 
     # ---- sensors
     def ir_inputs(self) -> np.ndarray:
-        """What each of the 8 IR sensors reads, as a network input: the batched simulator's sensor model
-        (hevo.sim.sensors) at the body's pose, the kernel's four sensors first so that, from the same generator
-        state, they meet the kernel's noise draws."""
+        """What each of the 8 IR sensors reads at the body's pose, as a network input: the batched simulator's
+        sensor model (hevo.sim.sensors), the kernel's four sensors first so that, from the same generator state,
+        they meet the kernel's noise draws.  Without the light's boost (`sense` adds it)."""
         x, y = self.body.position
         vals = ir_at_pose(
             float(x), float(y), float(self.body.angle), self.rects, self._ir_angles, self._ir_rows,
@@ -191,62 +202,60 @@ class VirtualEpuck:
         out[self._ir_order] = vals
         return out
 
+    def sense(self) -> None:
+        """This cycle's IR and light readings, once per cycle as the kernel senses: the IR at the body's pose,
+        then the light sensors (hevo.sim.light), which raise the lateral IR readings when they see a light."""
+        if self.sensed_cycle == self.out.cycles:
+            return
+        self.sensed_cycle = self.out.cycles
+        ir = self.ir_inputs()
+        kernel_ir = ir[list(IR_INDEX)]  # the kernel's four, whose lateral two the light boosts
+        sv = np.zeros(len(SENSORS))
+        x, y = (float(v) for v in self.body.position)
+        th = float(self.body.angle)
+        p, lt = self.params, self.light_table
+        light_sensors(
+            self.lamps, self.eyes, self.out.cycles, x, y, th, math.cos(th), math.sin(th), self.lights, 0,
+            len(self.lights), kernel_ir, sv, self.ir_rng, p.to_array(), lt.distances_cm, lt.ref, lt.std,
+            math.cos(math.radians(p.light_cone_deg)), p.jbot_sensors,
+        )  # fmt: skip
+        ir[list(IR_INDEX)] = kernel_ir
+        self.ir_now = ir
+        self.light_now = sv[4:6].copy()
+
     def prox(self) -> list[int]:
         """The 8 calibrated raw values the robot reports: the avg row at the distance each reading stands for."""
+        self.sense()
         t = self.table
         out = []
-        for v in self.ir_inputs():
+        for v in self.ir_now:
             d = t.distances_cm[-1] * (1 - v)
             floor = int(self.rng.integers(0, 6)) if self.params.ir_noise else 0  # what a robot reads of nothing
             out.append(int(round(np.interp(d, t.distances_cm, t.avg))) if v > 0 else floor)
         return out
 
     def near(self) -> bool:
-        """The near-robot sensor (the kernel's): the teammate's centre within range; once seen and lost, off.
+        """The near-robot sensor (hevo.sim.sensors.near_robot, the kernel's): the teammate's centre within range;
+        once seen and lost, off; once found, the teammate follows `teammate_lag` cycles behind.
 
         The e-puck has no such sensor (the paper pressed a key); the transfer check reads it from here."""
         self.near_cycle = self.out.cycles
-        if math.isnan(self.teammate[0]):
-            return False
-        if self.near_seen and len(self.trail) == self.trail.maxlen:
-            self.teammate[:] = self.trail[0]  # the found teammate follows, teammate_lag cycles behind
-        self.near_now = False
-        if not self.near_lost:
-            x, y = self.body.position
-            if math.hypot(x - self.teammate[0], y - self.teammate[1]) <= self.params.near_range:
-                self.near_now = True
-                if not self.near_seen:
-                    self.near_seen = True
-                    self.trail.clear()
-                    self.trail.extend([tuple(self.teammate)] * self.trail.maxlen)
-            elif self.near_seen:
-                self.near_lost = True
+        x, y = (float(v) for v in self.body.position)
+        near, tx, ty, self.near_seen, self.near_lost = near_robot(
+            self.out.cycles, x, y, float(self.teammate[0]), float(self.teammate[1]), self.near_seen, self.near_lost,
+            self.trail, self.params.teammate_lag, self.params.near_range,
+        )  # fmt: skip
+        self.teammate[:] = (tx, ty)
+        self.near_now = near > 0.0
         return self.near_now
 
     def ambient(self) -> list[int]:
-        p = self.params
-        x, y = self.body.position
-        th = self.body.angle
-        flash = [0.0, 0.0]  # left (+90, IR5), right (-90, IR2)
-        for li, (lx, ly) in enumerate(self.lights):
-            inband = abs(y - ly) < p.light_band
-            if self.light_state[li] == 0 and inband:
-                self.light_state[li] = 1
-            elif self.light_state[li] == 1 and not inband:
-                self.light_state[li] = 2
-            if self.light_state[li] != 1:
-                continue
-            d = math.hypot(lx - x, ly - y)
-            reading = 1 - d / p.light_range
-            if reading <= p.light_threshold or d <= 0:
-                continue
-            c_left = ((lx - x) * -math.sin(th) + (ly - y) * math.cos(th)) / d
-            for side, cc in ((0, c_left), (1, -c_left)):
-                if cc >= math.cos(math.radians(p.light_cone_deg)):
-                    flash[side] = max(flash[side], reading)
+        """The 8 ambient readings (higher = darker): dark, less by AMBIENT_PER_FLASH per unit of what the light
+        sensor on each side reads (left: IR5, right: IR2)."""
+        self.sense()
         amb = [AMBIENT_DARK + int(self.rng.integers(-5, 6)) for _ in range(8)]
-        amb[5] -= int(AMBIENT_PER_FLASH * flash[0])
-        amb[2] -= int(AMBIENT_PER_FLASH * flash[1])
+        amb[5] -= int(AMBIENT_PER_FLASH * self.light_now[0])
+        amb[2] -= int(AMBIENT_PER_FLASH * self.light_now[1])
         return amb
 
 
@@ -284,7 +293,7 @@ class Server:
         self.path = os.ttyname(self.slave)
         self.replies = 0
         self.received = 0  # request bytes since the last reply
-        robot.prox(), robot.ambient()  # load the compiled sensor model before the first request
+        robot.warm()  # load the compiled sensor and rule models before the first request
 
     def _send(self, data: bytes) -> None:
         """Reply `data` once it and the request bytes before it would have crossed the serial line."""

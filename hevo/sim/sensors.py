@@ -1,8 +1,10 @@
-"""The IR sensors: ray casts against the arena's rectangles read through the sensor tables (docs/simulator.md).
+"""The IR sensors, the near-robot sensor and the two rooms' dust and button sensors (docs/simulator.md); the
+light sensors are in hevo/sim/light.py.
 
-One definition for the batched kernel (hevo/sim/kernel.py inlines `ir_sensors` into its step) and the virtual
-e-puck (hevo/robot/virtual.py calls `ir_at_pose` at its pymunk body's pose), so both read the same values at
-the same pose and, from the same generator state, the same noise.
+IR: ray casts against the arena's rectangles read through the sensor tables.  One definition for the batched
+kernel (hevo/sim/kernel.py inlines `ir_sensors` into its step) and the virtual e-puck (hevo/robot/virtual.py
+calls `ir_at_pose` at its pymunk body's pose, and `near_robot`), so both read the same values at the same pose
+and, from the same generator state, the same noise.
 """
 
 from __future__ import annotations
@@ -12,13 +14,25 @@ import numpy as np
 
 from hevo.sim.geometry import MISS, inverse, ray_rect
 from hevo.sim.jitopts import FASTMATH
-from hevo.sim.params import P_IR_MIN_COS, P_IR_NOISE, P_IR_OPENING, P_IR_RANGE, P_JBOT_SENSORS
+from hevo.sim.params import (
+    P_BUTTON_CONE,
+    P_BUTTON_RANGE,
+    P_DUST_CONE,
+    P_DUST_RANGE,
+    P_IR_MIN_COS,
+    P_IR_NOISE,
+    P_IR_OPENING,
+    P_IR_RANGE,
+    P_JBOT_SENSORS,
+)
 from hevo.sim.rng import normal
 from hevo.sim.tables import ir_raw, ir_raw_jbot, raw_to_input
-from hevo.sim.world import ROBOT_RADIUS
+from hevo.sim.world import ROBOT_RADIUS, SENSORS
 
 N_RAYS = 7  # per sensor, fanned over its opening
 N_IR_RAYS = 4 * N_RAYS  # the kernel's four sensors
+DUST0 = SENSORS.index("dust_0")
+BUTTON0 = SENSORS.index("button_left")
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
@@ -156,3 +170,70 @@ def ir_at_pose(x, y, th, rects, angles_deg, rows, offsets, dist_cm, avg, ref, st
         dtype=np.bool_), False, n,
     )  # fmt: skip
     return out
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def near_robot(t, x, y, tx, ty, seen, lost, trail, lag, reach):
+    """The near-robot sensor at cycle t: 1 while the teammate's centre (tx, ty) is within `reach` of the robot's,
+    until it has been seen and lost again.  Once found the teammate follows the robot `lag` cycles behind,
+    along `trail` (the robot's positions, written at t % (lag + 1) after each move).
+    Returns `(reading, tx, ty, seen, lost)`."""
+    near = 0.0
+    if np.isnan(tx):
+        return near, tx, ty, seen, lost
+    if seen and lag > 0:  # the found teammate follows the robot's trail
+        tx = trail[(t + 1) % (lag + 1), 0]
+        ty = trail[(t + 1) % (lag + 1), 1]
+    if not lost:
+        if (x - tx) ** 2 + (y - ty) ** 2 <= reach**2:
+            near = 1.0
+            if not seen:
+                seen = True
+                for q in range(lag + 1):
+                    trail[q, 0] = tx
+                    trail[q, 1] = ty
+        elif seen:
+            lost = True
+    return near, tx, ty, seen, lost
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+def room_sensors(x, y, th, spots, alive, buttons, s, p, sv):
+    """Two rooms (paper §7): 8 dust sensors (1 - d / range of the nearest spot in each 45-degree cone, d from
+    the body edge) and 2 button sensors at +-30 degrees (1 - d / range of the nearest button, in its cone)."""
+    dust_cos = np.cos(np.radians(p[P_DUST_CONE]))
+    rng_d = p[P_DUST_RANGE]
+    for k in range(8):
+        sv[DUST0 + k] = 0.0
+    for q in range(spots.shape[0]):
+        if not alive[q]:
+            continue
+        dx = spots[q, 0] - x
+        dy = spots[q, 1] - y
+        dc = np.sqrt(dx * dx + dy * dy)
+        d = max(dc - ROBOT_RADIUS, 0.0)
+        if d > rng_d:
+            continue
+        for k in range(8):
+            a = th + np.radians(45.0 * k)
+            if dc <= 1e-9 or (dx * np.cos(a) + dy * np.sin(a)) / dc >= dust_cos:
+                sv[DUST0 + k] = max(sv[DUST0 + k], 1.0 - d / rng_d)
+    best = -1
+    bd = 1e300
+    for q in range(buttons.shape[1]):
+        if np.isnan(buttons[s, q, 0]):
+            continue
+        dq = np.sqrt((buttons[s, q, 0] - x) ** 2 + (buttons[s, q, 1] - y) ** 2)
+        if dq < bd:
+            bd = dq
+            best = q
+    button_cos = np.cos(np.radians(p[P_BUTTON_CONE]))
+    for k in range(2):
+        sv[BUTTON0 + k] = 0.0
+        if best < 0 or bd > p[P_BUTTON_RANGE]:
+            continue
+        a = th + np.radians(30.0 if k == 0 else -30.0)
+        dx = buttons[s, best, 0] - x
+        dy = buttons[s, best, 1] - y
+        if bd <= 1e-9 or (dx * np.cos(a) + dy * np.sin(a)) / bd >= button_cos:
+            sv[BUTTON0 + k] = 1.0 - bd / p[P_BUTTON_RANGE]

@@ -215,7 +215,7 @@ def _maze_opts(defaults: Sequence[str]) -> type[MazeOpts]:
 
 class SolveMazeOpts(_maze_opts(["tmaze0"])):
     # 4 = the light sensors as the paper's code ran them: a cone of +-22.5 deg, and each light looked at only
-    # when JBotEvolver's ClosePhysicalObjects lists it (hevo/sim/kernel.py _jbot_lights)
+    # when JBotEvolver's ClosePhysicalObjects lists it (hevo/sim/light.py jbot_lights)
     rules_revision: ClassVar[int] = 4
 
 
