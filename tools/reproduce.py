@@ -38,9 +38,11 @@ from hevo.sim.world import REACHED_GOAL  # noqa: E402
 from hevo.tree import PreprogrammedConfig, Tree, load_tree  # noqa: E402
 from tools.spread import wilson  # noqa: E402
 
-# cleaning reuses a rescue node: after it; the last three are the paper's trees under its rules, evolved across
-# sessions: reported as far as they are done
-EXPERIMENTS = ("tmaze-hybrid", "rescue", "monolithic", "cleaning", "rescue-fig4", "tmaze-fig6", "monolithic-neat")
+# cleaning reuses a rescue node: after it; the last four are the paper's trees under its rules, evolved across
+# sessions: reported as far as they are done (cleaning-fig8 reuses a rescue-fig4 node)
+EXPERIMENTS = (
+    "tmaze-hybrid", "rescue", "monolithic", "cleaning", "rescue-fig4", "tmaze-fig6", "cleaning-fig8", "monolithic-neat",
+)  # fmt: skip
 SCALES = {
     "shipped": {},
     "paper": {"runs": 10, "population": 100, "samples": 50, "posteval": 100},
@@ -66,6 +68,7 @@ PAPER = {
         "rescue": "best 94 %, 7 of 10 runs > 89 %; real robot 22 / 24",
     },
     "tmaze-fig6": {"solve-maze": "mean 50 % (± 31 %), best 93 %, 3 of 10 runs ≥ 80 %"},
+    "cleaning-fig8": {"main": "fitness 28 ± 8 (mean of runs), best 29 ± 6; 2.86 crossings per sample"},
     "monolithic-neat": {
         "monolithic": "NEAT: left the room 77 %, correct maze exit 19 %, whole task 0 % (mean of runs)"
     },
@@ -321,10 +324,11 @@ def main() -> None:
     args.images.mkdir(parents=True, exist_ok=True)
     names = [n for n in args.experiments.split(",") if n]
     trees = {n: scaled(load_tree(ROOT / "examples" / n / "tree.yaml"), args.scale, args.work) for n in names}
-    if args.scale != "shipped" and "cleaning" in trees and "rescue" in trees:
-        # the reused Turn Right comes from the rescue tree evolved at the same scale
-        other, target = trees["cleaning"].references["enter-corridor"]
-        trees["cleaning"].references["enter-corridor"] = (trees["rescue"], target)
+    for cleaning, rescue in (("cleaning", "rescue"), ("cleaning-fig8", "rescue-fig4")):
+        if args.scale != "shipped" and cleaning in trees and rescue in trees:
+            # the reused Turn Right comes from the rescue tree evolved at the same scale
+            other, target = trees[cleaning].references["enter-corridor"]
+            trees[cleaning].references["enter-corridor"] = (trees[rescue], target)
     measured = {}
     for n, tree in trees.items():
         if not args.no_evolve:
