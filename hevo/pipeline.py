@@ -57,6 +57,7 @@ def result_path(tree: Tree, name: str) -> Path:
 
 
 # the fields every reader of a result needs (docs/results.md)
+PACE_GENERATIONS = 20  # the last generations of each run whose pace `hevo status` extrapolates
 RESULT_KEYS = ("genome", "layout", "key", "hash", "run", "generation", "best_solve_rate", "mean_solve_rate", "posteval")
 
 
@@ -237,10 +238,23 @@ class Resolver:
 
 
 def _progress_text(spec: NodeConfig, out: Path) -> str:
+    """ "g/G generations", and while some are done, the time the rest would take at the pace of the last ones
+    (the median of each run's last PACE_GENERATIONS: the pace of the machine and thread count it ran with)."""
     ev = spec.evolution
-    done = [load_run(out, r) for r in range(ev.runs)]
-    gens = sum(min(s.generation, ev.generations) for s in done if s is not None)
-    return f"{gens}/{ev.runs * ev.generations} generations"
+    done = [s for s in (load_run(out, r) for r in range(ev.runs)) if s is not None]
+    gens = sum(min(s.generation, ev.generations) for s in done)
+    total = ev.runs * ev.generations
+    text = f"{gens}/{total} generations"
+    recent = [t for s in done for t in s.history["seconds"][-PACE_GENERATIONS:]]
+    if recent and gens < total:
+        text += f", {human_duration((total - gens) * float(np.median(recent)))} left"
+    return text
+
+
+def human_duration(seconds: float) -> str:
+    """About how long: minutes below two hours, then hours."""
+    minutes = seconds / 60
+    return f"~{max(1, round(minutes))} min" if minutes < 120 else f"~{minutes / 60:.1f} h"
 
 
 def robot_ir_table(tree: Tree) -> IRTable:

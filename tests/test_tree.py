@@ -395,3 +395,20 @@ def test_scale_finds_the_results_of_overridden_runs_beside_the_tree(tmp_path):
     assert Scale(str(tmp_path / "mine"), runs=2).tree(p).results_dir == tmp_path / "mine"
     assert Scale(runs=2).tree(p).nodes["left"].evolution.runs == 2
     assert Scale(runs=2).overrides() == {"runs": 2}
+
+
+def test_status_counts_the_generations_done_and_estimates_the_rest(tmp_path):
+    from hevo.config import load_node
+    from hevo.evaluate import Subject
+    from hevo.evolve import evolve_run, prepare_output
+    from hevo.pipeline import _progress_text, human_duration
+
+    node = load_node(ROOT / "examples" / "primitives" / "turn-left.yaml")
+    small = {"runs": 2, "generations": 3, "population": 6, "elites": 2, "samples": 2}
+    node = node.model_copy(update={"evolution": node.evolution.model_copy(update=small)})
+    one = node.model_copy(update={"evolution": node.evolution.model_copy(update={"generations": 1})})
+    prepare_output(one, tmp_path)
+    evolve_run(Subject.primitive(one), 0, tmp_path)
+    text = _progress_text(node, tmp_path)
+    assert re.fullmatch(r"1/6 generations, ~\d+ min left", text), text
+    assert [human_duration(s) for s in (5, 150, 7100, 7300)] == ["~1 min", "~2 min", "~118 min", "~2.0 h"]
