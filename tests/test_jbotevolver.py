@@ -9,6 +9,11 @@ JBotEvolver's overlapping wall rectangles, which hevo merges (docs/simulator.md,
 the poses drift by millimetres; where one of JBotEvolver's turns crosses a heading of +-pi, which ends it at
 once (it compares headings wrapped to [-pi, pi]; hevo's turns run their whole angle), the episodes part from
 there; elsewhere they agree to the 10^-6 m JBotEvolver printed.
+
+The two-rooms sensors (tests/data/jbotevolver-rooms-d9539d0.npz): PreySensor's and WallButtonSensor's readings
+at 660 poses among five dust spots and TwoRoomsEnvironment's buttons, noise off, against hevo's `room_sensors`
+under Fig. 8's parameters.  They agree to the 10^-9 JBotEvolver printed, except where JBotEvolver's single
+wrap of a button's angle leaves it beyond pi and the right button sensor reads nothing (docs/simulator.md).
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tools.jbot_compare import DATA, hevo_episode
+from tools.jbot_compare import DATA, ROOM_BUTTONS, ROOMS_DATA, hevo_episode, hevo_room_sensors, jbot_button_wraps
 
 RECORDED = np.load(DATA)
 EPISODES = sorted({k.rsplit("/", 1)[0] for k in RECORDED.files})
@@ -77,3 +82,34 @@ def test_most_episodes_agree_step_for_step_to_the_micrometre():
         if exact[-1]:
             assert h["fitness"] == pytest.approx(float(jb["fitness"]), abs=1e-4)
     assert sum(exact) >= 20, f"{sum(exact)} of {len(exact)} episodes identical"
+
+
+ROOMS = np.load(ROOMS_DATA)
+
+
+def test_the_dust_sensors_read_what_jbotevolvers_prey_sensor_reads_at_every_pose():
+    h = hevo_room_sensors(ROOMS["spots"], ROOMS["poses"])
+    jb = ROOMS["now"]
+    assert (jb[:, :8] > 0).sum() >= 500, "the poses put spots in the cones"
+    assert np.abs(h["now"][:, :8] - jb[:, :8]).max() < 2e-9
+
+
+def test_the_button_sensors_agree_except_where_jbotevolvers_angle_wraps_wrongly():
+    h = hevo_room_sensors(ROOMS["spots"], ROOMS["poses"])["now"][:, 8:]
+    jb = ROOMS["now"][:, 8:]
+    wraps = jbot_button_wraps(ROOMS["poses"], ROOM_BUTTONS).any(axis=2)
+    assert (jb > 0).sum() >= 500
+    assert np.abs(h - jb)[~wraps].max() < 2e-9
+    differ = np.abs(h - jb) > 2e-9
+    assert differ.sum() >= 20, "the poses reach JBotEvolver's blind angle"
+    # only the right sensor (330 degrees), only reading less than hevo (nothing, with one button in reach)
+    assert not differ[:, 0].any() and (jb[differ] < h[differ]).all()
+
+
+def test_the_network_reads_the_dust_and_button_sensors_two_cycles_late_as_in_jbotevolver():
+    h = hevo_room_sensors(ROOMS["spots"], ROOMS["poses"])["read"]
+    jb = ROOMS["read"]
+    assert not jb[:2].any() and not h[:2].any()
+    clean = ~jbot_button_wraps(ROOMS["poses"], ROOM_BUTTONS).any(axis=(1, 2))[:-2]
+    assert np.abs(h[2:] - jb[2:])[clean].max() < 2e-9
+    assert np.abs(jb[2:] - ROOMS["now"][:-2]).max() == 0.0

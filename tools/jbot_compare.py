@@ -3,6 +3,7 @@
     tools/jbotevolver/build.sh CHECKOUT /tmp/jbot            # once: JBotEvolver with the wheel noise compiled out
     python tools/jbot_compare.py --jbot /tmp/jbot            # the comparison table
     python tools/jbot_compare.py --jbot /tmp/jbot --write    # and JBotEvolver's side to tests/data (the test's)
+    python tools/jbot_compare.py --jbot /tmp/jbot --part rooms   # only the two-rooms sensors (seconds)
 
 Both sides run without noise (JBotEvolver's `noiseenabled=0`, `offsetnoise=0`, its wheel noise compiled out;
 hevo's `ir_noise` and `wheel_noise` off) and without randomised starts or cell sizes, hevo's IR sensors reading
@@ -27,6 +28,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "jbotevolver-d9539d0.npz"
+ROOMS_DATA = ROOT / "tests" / "data" / "jbotevolver-rooms-d9539d0.npz"
 IR = ["ir_front_right", "ir_right", "ir_left", "ir_front_left"]
 LIGHT_SENSOR = """,EpuckLightSensor=(classname=simulation.robot.sensors.EpuckLightSensor,id=2,numbersensors=2,\
 orientation=0,angle=45,range=0.1,fixedvalue=15)"""
@@ -58,6 +60,23 @@ subcontrollers=(corridor=(classname=simulation.robot.behaviors.MoveForwardBehavi
 left=(classname=simulation.robot.behaviors.TurnLeftBehavior,lock=1),\
 right=(classname=simulation.robot.behaviors.TurnRightBehavior,lock=1))
 """
+# the authors' two-rooms sensors (conf_examples/go_to_button_primitive.conf and forage_primitive.conf at d9539d0),
+# in TwoRoomsEnvironment with a fixed corridor width, so the buttons are at (-0.15, -0.25) and (0.15, 0.25)
+ROOMS_CONF = """\
+--robots classname=simulation.robot.Epuck,numberofrobots=1,orientation=90,radius=0.0375,distancewheels=0.053,\
+sensors=(WallButtonSensor=(classname=simulation.robot.sensors.WallButtonSensor,id=2,angle=120,numbersensors=2,\
+range=1,lagbuffer=2),PreySensor=(classname=simulation.robot.sensors.PreySensor,id=3,numbersensors=8,orientation=0,\
+angle=90,range=0.3,lagbuffer=2)),actuators=(TwoWheelActuator=(classname=simulation.robot.actuators.TwoWheelActuator,\
+id=1,maxspeed=0.1))
+--controllers network=(classname=CTRNNMultilayer,hiddennodes=5,inputs=(WallButtonNNInput=(classname=LightTypeNNInput,\
+id=2),PreyNNInput=(classname=LightTypeNNInput,id=3)),outputs=(TwoWheelNNOutput=(classname=TwoWheelNNOutput,id=1))),\
+classname=NeuralNetworkController
+--evaluation classname=TwoRoomsEvaluationFunction,punishcollision=0,rewardstepsalive=0,maxnumberofsteps=3000
+--environment steps=3000,classname=simulation.environment.TwoRoomsEnvironment,forbiddenarea=4,bothrooms=0,usedoors=1,\
+maxpreys=5,teleportopendoor=0,randomizesplitratio=0,splitratio=1,corridorwidth=0.3
+--population classname=MuLambdaPopulation
+"""
+ROOM_BUTTONS = np.array([(-0.15, -0.25), (0.15, 0.25)])
 # task: JBotEvolver's maze file stem, how many files, paths per file (a sample k is path k % paths of file
 # k // paths), mirrored, the light sensors
 CASES = {
@@ -192,11 +211,104 @@ def compare(h: dict, j: dict) -> dict:
             "light": float(np.abs(h["light"][:m] - j["light"][:m]).max())}  # fmt: skip
 
 
+def room_poses(seed: int = 7) -> tuple[np.ndarray, np.ndarray]:
+    """Five dust spots and the robot's poses among them: 600 anywhere in reach of the spots and the buttons,
+    and 60 west of the right button facing about west, where JBotEvolver's single wrap of the angle blinds the
+    right button sensor (`jbot_button_wraps`)."""
+    rng = np.random.default_rng(seed)
+    spots = rng.uniform(-0.5, 0.5, (5, 2))
+    anywhere = np.c_[rng.uniform(-0.7, 0.7, (600, 2)), rng.uniform(-np.pi, np.pi, 600)]
+    phi = -np.pi + rng.uniform(0.0, 0.5, 60)  # the direction from the robot to the button, just past west
+    d = rng.uniform(0.1, 0.9, 60)
+    th = rng.uniform(np.pi - 0.6, np.pi, 60)
+    b = ROOM_BUTTONS[1]
+    west = np.c_[b[0] - d * np.cos(phi), b[1] - d * np.sin(phi), th]
+    return spots, np.r_[anywhere, west]
+
+
+def jbot_button_wraps(poses: np.ndarray, buttons: np.ndarray) -> np.ndarray:
+    """(poses, 2 sensors, buttons): where JBotEvolver's angle off a button sensor's axis is not the true one.
+    GeometricCalculator.getGeometricInfoBetween takes axis + heading - direction (the sensor at 30 or 330
+    degrees, the heading in [-pi, pi], the direction from atan2) and wraps it into [-pi, pi] once, so a value
+    beyond 3 pi stays out of the cone whatever the true angle."""
+    th = np.angle(np.exp(1j * poses[:, 2]))
+    phi = np.arctan2(buttons[None, :, 1] - poses[:, 1, None], buttons[None, :, 0] - poses[:, 0, None])
+    axes = np.radians([30.0, 330.0])
+    raw = axes[None, :, None] + th[:, None, None] - phi[:, None, :]
+    return raw > 3 * np.pi
+
+
+def jbot_room_sensors(jbot: Path, spots: np.ndarray, poses: np.ndarray) -> dict:
+    """JBotEvolver's readings at `poses`: `now` (N, 10) as computed there, `read` (N, 10) through the lag."""
+    with tempfile.TemporaryDirectory() as d:
+        conf, cases = Path(d) / "rooms.conf", Path(d) / "cases.txt"
+        conf.write_text(ROOMS_CONF)
+        cases.write_text("".join(f"prey {float(x)!r} {float(y)!r}\n" for x, y in spots)
+                         + "".join(f"pose {float(x)!r} {float(y)!r} {float(t)!r}\n" for x, y, t in poses))  # fmt: skip
+        cp = (jbot / "classpath.txt").read_text().strip()
+        res = subprocess.run(["java", "-cp", cp, "RoomSensors", str(conf), str(cases)], cwd=jbot,
+                             capture_output=True, text=True, timeout=120, check=True)  # fmt: skip
+    rows = [ln.split() for ln in res.stdout.splitlines()]
+    buttons = np.array([[float(v) for v in r[1:]] for r in rows if r[0] == "button"])
+    if not np.allclose(buttons, ROOM_BUTTONS):
+        raise RuntimeError(f"TwoRoomsEnvironment put its buttons at {buttons.tolist()}")
+    now = np.array([[float(v) for v in r[1:]] for r in rows if r[0] == "now"])
+    read = np.array([[float(v) for v in r[1:]] for r in rows if r[0] == "read"])
+    return {"now": now, "read": read}
+
+
+def hevo_room_sensors(spots: np.ndarray, poses: np.ndarray) -> dict:
+    """hevo's dust and button readings at `poses` under Fig. 8's Move to Button parameters (examples/cleaning-fig8,
+    noise off): `now` (N, 10) and `read` (N, 10), the values the network gets through the lag."""
+    from hevo.pipeline import Resolver
+    from hevo.sim.sensors import BUTTON0, DUST0, lag_room, room_sensors
+    from hevo.sim.world import SENSORS
+    from hevo.tree import load_tree
+
+    task = Resolver(load_tree(ROOT / "examples" / "cleaning-fig8" / "tree.yaml")).subject("move-to-button").task
+    p = replace(task.sim_params(), room_noise=0.0, room_gain_noise=0.0)
+    arr = p.to_array()
+    alive = np.ones(len(spots), dtype=np.bool_)
+    sv = np.zeros(len(SENSORS))
+    ring = np.zeros((p.room_lag, 10))
+    rng = np.array([1], dtype=np.uint64)
+    now, read = np.zeros((len(poses), 10)), np.zeros((len(poses), 10))
+    for i, (x, y, th) in enumerate(poses):
+        room_sensors(x, y, th, spots, alive, ROOM_BUTTONS[None], 0, arr, sv, rng)
+        now[i] = sv[DUST0 : BUTTON0 + 2]
+        lag_room(sv, ring, i % p.room_lag)
+        read[i] = sv[DUST0 : BUTTON0 + 2]
+    return {"now": now, "read": read}
+
+
+def rooms(jbot: Path, write: bool) -> None:
+    spots, poses = room_poses()
+    j = jbot_room_sensors(jbot, spots, poses)
+    h = hevo_room_sensors(spots, poses)
+    wraps = jbot_button_wraps(poses, ROOM_BUTTONS).any(axis=2)
+    dust = np.abs(h["now"][:, :8] - j["now"][:, :8])
+    button = np.abs(h["now"][:, 8:] - j["now"][:, 8:])
+    lagged = np.abs(h["read"] - j["read"])[2:][~wraps[:-2].any(axis=1)]
+    print(f"two rooms, {len(poses)} poses: dust readings max |hevo - JBotEvolver| {dust.max():.1e} "
+          f"({int((j['now'][:, :8] > 0).sum())} non-zero); button readings {button[~wraps].max():.1e} where "
+          f"JBotEvolver's angle is the true one ({int((j['now'][:, 8:] > 0).sum())} non-zero), "
+          f"{int((button[wraps] > 1e-6).sum())} of {int(wraps.sum())} differing where it wraps wrongly; "
+          f"read through the lag: max |d| {lagged.max():.1e}")  # fmt: skip
+    if write:
+        np.savez_compressed(ROOMS_DATA, spots=spots, poses=poses, now=j["now"], read=j["read"])
+        print(f"wrote {ROOMS_DATA.relative_to(ROOT)}")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--jbot", type=Path, required=True, help="the directory tools/jbotevolver/build.sh built")
-    ap.add_argument("--write", action="store_true", help=f"save JBotEvolver's side to {DATA.relative_to(ROOT)}")
+    ap.add_argument("--write", action="store_true", help="save JBotEvolver's side to tests/data")
+    ap.add_argument("--part", choices=("all", "mazes", "rooms"), default="all")
     args = ap.parse_args()
+    if args.part in ("all", "rooms"):
+        rooms(args.jbot, args.write)
+    if args.part == "rooms":
+        return 0
     saved: dict[str, np.ndarray] = {}
     exact = total = 0
     for task in CASES:

@@ -1,9 +1,9 @@
 #!/bin/sh
-# Build JBotEvolver at d9539d0 (the paper's code) with hevo's side-by-side runner, the noise compiled out.
+# Build JBotEvolver at d9539d0 (the paper's code) with hevo's side-by-side runners, the noise compiled out.
 #   tools/jbotevolver/build.sh CHECKOUT OUT    CHECKOUT: a clone of github.com/BioMachinesLab/jbotevolver
 # OUT gets the sources (with TwoWheelActuator's and MoveForwardBehavior's NOISESTDEV set to 0, compile-time
-# constants, and the light sensor's and the light IR boost's noise taken out), the classes and
-# mazes/ (the maze files TMazeEnvironment reads from its working directory).  Needs git and a JDK (javac).
+# constants, and the light sensor's, the light IR boost's and the dust and button sensors' noise taken out), the
+# classes and mazes/ (the maze files TMazeEnvironment reads from its working directory).  Needs git and a JDK.
 set -eu
 checkout=$1
 out=$2
@@ -19,13 +19,19 @@ sed -i 's/NOISESTDEV = 0.05f/NOISESTDEV = 0.0f/' "$out/JBotSim/src/simulation/ro
 sed -i 's/result = currentDistance + random.nextGaussian()/result = currentDistance + 0 * random.nextGaussian()/' \
     "$sensors/EpuckLightSensor.java"
 sed -i 's/\*(1+0.1\*random.nextGaussian())/*(1+0*0.1*random.nextGaussian())/g' "$sensors/EpuckIRSensor.java"
+# the dust and button sensors' (LightTypeSensor's added, ConeTypeSensor's multiplied); the IR and light sensors
+# override the method that reads them
+sed -i 's/NOISESTDEV = 0.05f/NOISESTDEV = 0.0f/' "$sensors/ConeTypeSensor.java"
+sed -i 's/NOISESTDEV = 0.01;/NOISESTDEV = 0.0;/' "$sensors/LightTypeSensor.java"
 grep -q 'NOISESTDEV = 0.0f' "$out/JBotSim/src/simulation/robot/actuators/TwoWheelActuator.java"
+grep -q 'NOISESTDEV = 0.0f' "$sensors/ConeTypeSensor.java"
+grep -q 'NOISESTDEV = 0.0;' "$sensors/LightTypeSensor.java"
 grep -q 'NOISESTDEV = 0.0f' "$out/JBotSim/src/simulation/robot/behaviors/MoveForwardBehavior.java"
 grep -q '0 \* random.nextGaussian' "$sensors/EpuckLightSensor.java"
 test "$(grep -c '1+0\*0.1\*random' "$sensors/EpuckIRSensor.java")" = 2
 cp="$(ls "$out"/JBotSim/*.jar "$out"/JBotEvolver/*.jar | tr '\n' ':')"
 find "$out/JBotSim/src" "$out/JBotEvolver/src" -name '*.java' > "$out/sources.txt"
-javac -nowarn -encoding UTF-8 -d "$out/classes" -cp "$cp" @"$out/sources.txt" "$here/SideBySide.java"
+javac -nowarn -encoding UTF-8 -d "$out/classes" -cp "$cp" @"$out/sources.txt" "$here/SideBySide.java" "$here/RoomSensors.java"
 echo "$out/classes:$cp" > "$out/classpath.txt"
 cp -r "$here/../../hevo/data/mazes" "$out/mazes"
 echo "built $out"
