@@ -9,7 +9,7 @@ import pytest
 from conftest import outcomes
 
 from hevo.controller.ctrnn import Layout
-from hevo.controller.preprogrammed import MoveForward, PushButton
+from hevo.controller.preprogrammed import MoveForward, PushButton, RearmingPushButton
 from hevo.controller.program import KIND_ARBITRATOR, KIND_PRIMITIVE, Node, compile_program
 from hevo.evaluate import keyed
 from hevo.sim.kernel import SimParams, simulate
@@ -34,14 +34,16 @@ def arena(rects=(), doors=(), buttons=None, dust=None, areas=None, start=(0.0, 0
     return b.build()
 
 
-def push_when_blocked(duration=100):
-    """Drive forward; push the button when the front-left IR reads above 0.5 (at the previous step)."""
+def push_when_blocked(duration=100, push=None):
+    """Drive forward; push the button (hevo 0.1's, or `push`) when the front-left IR reads above 0.5 (at the
+    previous step)."""
     lay = Layout(1, 1, 2)
     g = np.zeros(lay.genome_length)
     g[0], g[2], g[3] = 10.0, -5.0, TAU_RATE_1
     g[4:6] = [-4.0, 4.0]
     g[6:8] = [2.0, -2.0]
-    kids = [MoveForward(speed=0.9).node("go"), PushButton(duration=duration).node("push")]
+    push = RearmingPushButton(style="hevo-0.1", duration=duration) if push is None else push
+    kids = [MoveForward(speed=0.9).node("go"), push.node("push")]
     return compile_program(Node("arb", KIND_ARBITRATOR, [SENSORS.index("ir_front_left")], 1, kids, params=g))
 
 
@@ -75,7 +77,8 @@ def test_push_button_far_from_any_button_only_costs_time_and_the_closed_door_blo
 def test_doors_close_after_forty_seconds():
     batch = arena(WALLS + [DOOR], doors=[False, False, True], buttons=np.array([(0.5, -0.12)]))
     stop = compile_program(
-        Node("arb", KIND_ARBITRATOR, [0], 1, [PushButton(duration=1).node("push"), MoveForward(speed=0.5).node("wait")],
+        Node("arb", KIND_ARBITRATOR, [0], 1, [RearmingPushButton(style="hevo-0.1", duration=1).node("push"),
+                                     MoveForward(speed=0.5).node("wait")],
              params=np.r_[np.zeros(Layout(1, 1, 2).genome_length - 2), -3.0, 3.0])
     )  # fmt: skip
     # the robot sits 0.1 m before the door: the IR sees it only while it is closed
@@ -87,6 +90,57 @@ def test_doors_close_after_forty_seconds():
     assert out.doors_opened[0] == 1
     assert front[0] > 0 and front[2:40].max() == 0.0 and front[45:].min() > 0
     del batch
+
+
+# JBotEvolver's push button (OpenDoorBehavior, TwoRoomsEnvironment.openDoor): a door at x = 0.45..0.5 whose button
+# is at (0.5, -0.12), the robot coming from the room beyond it (x > 0.5) or from the corridor's side
+JBOT_QUIET_IR = SimParams(wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False, jbot_sensors=True)
+ROOM_DOOR = (0.45, -0.3, 0.5, 0.3)
+
+
+def _corridor(half_width: float) -> list:
+    return [(-1.0, half_width, 2.0, half_width + 0.05), (-1.0, -half_width - 0.05, 2.0, -half_width)]
+
+
+@pytest.mark.parametrize(("half_width", "cost"), [(0.3, 284), (0.1, 325)])
+def test_jbotevolvers_push_button_opens_closed_doors_once_and_costs_the_real_robots_time(half_width, cost):
+    batch = arena(_corridor(half_width) + [ROOM_DOOR], [False, False, True], np.array([(0.5, -0.12)]),
+                  start=(0.9, 0.0, np.pi))  # fmt: skip
+    out, rec = simulate(np.zeros((1, 0)), batch, program=push_when_blocked(push=PushButton()), steps=1200,
+                        params=JBOT_QUIET_IR, record=1)  # fmt: skip
+    leaves, x = rec.leaves[0], rec.poses[0, :, 0]
+    pushed = int(np.argmax(leaves == 2))
+    # 284 cycles (325 with a lateral IR sensor reading: the walls 6 cm from the body) standing still
+    assert np.all(x[pushed : pushed + cost] == x[pushed]) and leaves[pushed : pushed + cost].tolist() == [2] * cost
+    side = rec.sensors[0, pushed, [SENSORS.index("ir_right"), SENSORS.index("ir_left")]]
+    assert (side.max() > 0) == (cost == 325)
+    # a press while the doors are open costs the time again and opens nothing; the robot then drives through
+    assert (leaves[pushed + cost :] == 2).any() and out.doors_opened[0] == 1
+    assert np.nanmin(x) < 0.4 and out.collisions[0] == 0 and out.steps[0] == 1200
+
+
+def test_jbotevolvers_push_button_opens_nothing_from_the_corridors_side():
+    batch = arena(_corridor(0.3) + [ROOM_DOOR], [False, False, True], np.array([(0.5, -0.12)]), start=(0.1, 0.0, 0.0))
+    out, rec = simulate(np.zeros((1, 0)), batch, program=push_when_blocked(push=PushButton(duration=50)), steps=700,
+                        params=JBOT_QUIET_IR, record=1)  # fmt: skip
+    assert (rec.leaves[0] == 2).any() and out.doors_opened[0] == 0
+    assert np.nanmax(rec.poses[0, :, 0]) < 0.45 - 0.0375 + 1e-9
+
+
+def test_jbotevolvers_doors_stay_open_their_time_after_the_press_has_ended():
+    once = compile_program(
+        Node("arb", KIND_ARBITRATOR, [0], 1, [PushButton(duration=10).node("push"),
+                                              MoveForward(speed=0.5).node("wait")],
+             params=np.r_[np.zeros(Layout(1, 1, 2).genome_length - 2), -3.0, 3.0])
+    )  # fmt: skip
+    params = dataclasses.replace(JBOT_QUIET_IR, door_open=40)
+    batch = arena(_corridor(0.3) + [ROOM_DOOR], [False, False, True], np.array([(0.5, -0.12)]),
+                  start=(0.62, 0.0, np.pi))  # fmt: skip
+    out, rec = simulate(np.zeros((1, 0)), batch, program=once, steps=80, params=params, record=1)
+    front = rec.sensors[0, :, SENSORS.index("ir_front_left")]
+    # pressed at cycle 0, standing until 9; open for the 40 cycles after, then closed again
+    assert out.doors_opened[0] == 1 and front[0] > 0
+    assert front[11:49].max() == 0.0 and front[52:].min() > 0
 
 
 def test_clean_actuator_cleans_a_spot_in_reach_or_stops_the_robot():

@@ -115,7 +115,10 @@ def test_clean_takes_the_nearest_spot_in_reach_and_nothing_beyond():
 
 def test_buttons_and_rooms():
     buttons = np.array([[[0.0, 0.1], [np.nan, np.nan]]])
-    assert press_button(buttons, 0, 0.0, 0.05, 0.06) and not press_button(buttons, 0, 0.0, 0.0, 0.06)
+    assert press_button(buttons, 0, 0.0, 0.05, 0.06, False) and not press_button(buttons, 0, 0.0, 0.0, 0.06, False)
+    # JBotEvolver's: only from the button's room, farther from the corridor's middle (x = 0) than the button
+    side = np.array([[[0.5, -0.12]]])
+    assert press_button(side, 0, 0.6, 0.0, 0.2, True) and not press_button(side, 0, 0.4, 0.0, 0.2, True)
     areas = np.array([[[0.0, 0.0, 1.0, 1.0], [1.2, 0.0, 2.2, 1.0]]])
     assert [room_of(areas, 0, x, 0.5) for x in (0.5, 1.1, 1.5)] == [0, -1, 1]
 

@@ -64,7 +64,9 @@ nodes:
   push-button:
     kind: preprogrammed
     behaviour: push-button
-    options: {duration: 100, reach: 0.2}
+    # JBotEvolver's: opens closed doors from the room within 20 cm; a press costs the real robot's 28.4 s
+    # (32.5 s beside a wall)
+    options: {duration: 284, duration_near_wall: 325, reach: 0.2}
   enter-corridor:
     kind: reference
     tree: ../rescue-fig4/tree.yaml

@@ -61,7 +61,7 @@ nodes:
   push-button:
     kind: preprogrammed
     behaviour: push-button
-    options: {duration: 100, reach: 0.2}
+    options: {style: hevo-0.1, duration: 100, reach: 0.2}  # hevo 0.1's: every press 10 s, re-arming the doors
   enter-corridor:
     kind: reference
     tree: ../rescue/tree.yaml

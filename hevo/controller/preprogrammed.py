@@ -161,10 +161,29 @@ class TimedTurn(_Strict):
 
 class PushButton(_Strict):
     """An *offline* behaviour (paper §7): on the robot a hardware hook (camera search, align, push); in
-    simulation the robot stands still, the doors open if it is within `reach` of a button, and the sample's
-    clock advances by `duration` cycles (the behaviour's mean time on the real robot)."""
+    simulation, as JBotEvolver's OpenDoorBehavior and TwoRoomsEnvironment.openDoor: the robot stops at once
+    (`direct`), the doors open if they are closed and the robot is within `reach` of a button, on its room's
+    side of it, and they then stay open the task's `door_open` cycles.  Every press advances the sample's clock
+    by the behaviour's time on the real robot, `duration` cycles, or `duration_near_wall` when a lateral IR
+    sensor reads (JBotEvolver's post-evaluation figures, the paper's "average amount of time")."""
 
     behaviour: Literal["push-button"] = "push-button"
+    style: Literal["jbotevolver", "hevo-0.1"] = "jbotevolver"  # hevo-0.1 is the class below
+    duration: int = Field(284, ge=1)  # cycles: 28.4 s
+    duration_near_wall: int = Field(325, ge=1)
+    reach: float = Field(0.2, gt=0.0)  # m
+
+    def node(self, name: str) -> Node:
+        params = np.array([self.duration, self.reach, self.duration_near_wall], float)
+        return Node(name, KIND_PREPROGRAMMED, [], params=params, pp=PP_OFFLINE, direct=True)
+
+
+class RearmingPushButton(_Strict):
+    """hevo 0.1's: the robot stands still from the next cycle, the doors open (or their timer restarts) if it
+    is within `reach` of a button, and the clock advances by `duration` cycles, the doors' time with it."""
+
+    behaviour: Literal["push-button"] = "push-button"
+    style: Literal["jbotevolver", "hevo-0.1"]  # always hevo-0.1 here (behaviour_from)
     duration: int = Field(100, ge=1)  # cycles: 10 s
     reach: float = Field(0.2, gt=0.0)  # m
 
@@ -172,7 +191,7 @@ class PushButton(_Strict):
         return Node(name, KIND_PREPROGRAMMED, [], params=np.array([self.duration, self.reach], float), pp=PP_OFFLINE)
 
 
-Behaviour = FollowWall | FollowWallReflex | MoveForward | Turn | TimedTurn | PushButton
+Behaviour = FollowWall | FollowWallReflex | MoveForward | Turn | TimedTurn | PushButton | RearmingPushButton
 BEHAVIOURS = ("follow-wall", "move-forward", "turn-left", "turn-right", "push-button")
 STYLES = ("jbotevolver", "hevo-0.1")
 
@@ -185,6 +204,6 @@ def behaviour_from(options: dict) -> Behaviour:
     cls = {
         "follow-wall": FollowWallReflex if old else FollowWall,
         "move-forward": MoveForward,
-        "push-button": PushButton,
+        "push-button": RearmingPushButton if old else PushButton,
     }.get(kind, TimedTurn if old else Turn)
     return cls.model_validate(options)

@@ -74,6 +74,7 @@ from hevo.sim.world import (
 )
 
 N_SENSORS = len(SENSORS)
+IR_RIGHT, IR_LEFT = SENSORS.index("ir_right"), SENSORS.index("ir_left")  # JBotEvolver's IR sensors 1 and 2
 IR_ANGLES_DEG_ARR = np.array(IR_ANGLES_DEG)
 
 
@@ -261,10 +262,18 @@ def run_kernel(
             opened = False
             if nodes[leaf, K_PP] == PP_OFFLINE:  # push button: end result applied, clock advanced
                 p0 = nodes[leaf, K_PARAM]
-                skip = max(int(prm[p0]) - 1, 0)
-                opened = press_button(buttons, s, x, y, prm[p0 + 1])
+                if nodes[leaf, K_DIRECT] != 0:  # JBotEvolver's: closed doors only, from the room, timed after
+                    beside = sv[IR_RIGHT] > 0.0 or sv[IR_LEFT] > 0.0
+                    skip = max(int(prm[p0 + 2] if beside else prm[p0]) - 1, 0)
+                    opened = door_timer == 0 and press_button(buttons, s, x, y, prm[p0 + 1], True)
+                    if opened:
+                        door_timer = int(p[P_DOOR_OPEN]) + 1 + skip
+                else:  # hevo 0.1's: any press in reach (re)opens them
+                    skip = max(int(prm[p0]) - 1, 0)
+                    opened = press_button(buttons, s, x, y, prm[p0 + 1], False)
+                    if opened:
+                        door_timer = int(p[P_DOOR_OPEN]) + 1
                 if opened:
-                    door_timer = int(p[P_DOOR_OPEN]) + 1
                     n_doors += 1
                 vl_prev = 0.0
                 vr_prev = 0.0

@@ -84,11 +84,14 @@ def clean_spot(x, y, spots, alive, reach):
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def press_button(buttons, s, x, y, reach):
-    """The push-button behaviour's end result: whether a button of sample s is within `reach` of the centre."""
+def press_button(buttons, s, x, y, reach, from_room):
+    """The push-button behaviour's end result: whether a button of sample s is within `reach` of the centre
+    and, `from_room`, the robot on its room's side of it (farther from the corridor's middle, x = 0: JBotEvolver's
+    OpenDoorBehavior, so a robot shut in the corridor cannot open the doors)."""
     opened = False
     for q in range(buttons.shape[1]):
-        if (buttons[s, q, 0] - x) ** 2 + (buttons[s, q, 1] - y) ** 2 <= reach**2:
+        bx = buttons[s, q, 0]
+        if (bx - x) ** 2 + (buttons[s, q, 1] - y) ** 2 <= reach**2 and (not from_room or abs(x) > abs(bx)):
             opened = True
     return opened
 
