@@ -121,6 +121,34 @@ def test_exit_room_is_found_by_driving_through_the_exit():
     assert t.fitness(out, b, 1000)[0] > 5.0
 
 
+def _rescue_room_centre(b, k: int) -> tuple[float, float]:
+    """Sample k's room centre in the rescue arena: from its bottom wall (the lowest rectangle, spanning the
+    room and both side walls) and its left wall (up to the top wall's outer edge)."""
+    rects = b.rects[b.rect_start[k] : b.rect_start[k + 1]]
+    bottom = rects[np.argmin(rects[:, 1])]
+    left = next(r for r in rects if r[0] == bottom[0] and r[1] == bottom[1] and r[2] < bottom[2])
+    y_top = left[3] - WALL  # its outer edge is the top wall's, one wall thick
+    return (bottom[0] + bottom[2]) / 2, (bottom[3] + y_top) / 2
+
+
+@pytest.mark.parametrize("task", ["exit-room", "rescue"])
+def test_the_robot_starts_near_the_rooms_centre_as_jbotevolver_puts_it(task):
+    """ClutteredMazeEnvironment: the centre + U(-0.05, 0.05) m, widened while it would touch a box; any heading;
+    f_exit_room's D from the start.  hevo 0.1 drew the start anywhere in the room."""
+    t = TASKS[task]()
+    b = t.samples([keyed(5, k, 0) for k in range(200)], [0] * 200)
+    if task == "exit-room":
+        centre = np.zeros((200, 2))
+        assert np.allclose(b.goal_dist, np.hypot(*(b.goal - b.start[:, :2]).T))
+    else:  # the room's interior: the x and y range of the rescue's first phase region below the maze
+        centre = np.array([_rescue_room_centre(b, k) for k in range(200)])
+    off = np.abs(b.start[:, :2] - centre)
+    assert (off <= 0.05 + 1e-12).all(axis=1).mean() > 0.9 and off.max() < 0.5
+    assert np.ptp(b.start[:, 2]) > 5.0  # headings all round
+    old = TASKS[task](t.Opts(rules="hevo-0.1")).samples([keyed(5, k, 0) for k in range(200)], [0] * 200)
+    assert (np.abs(old.start[:, :2] - centre) > 0.15).any(axis=1).mean() > 0.5
+
+
 def _before_turn(batch, base, k, conf):
     """How far before its first turn's cell centre sample k starts, on the path's jitter-free approach."""
     cells = conf.maze.cells[list(conf.maze.paths[conf.path])]

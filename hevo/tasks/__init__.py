@@ -303,6 +303,8 @@ class ExitRoomOpts(Options):
     # fitness; it only matters when collisions end samples, so results evolved without them keep their digest
     collided_factor: float = Field(0.5, ge=0.0, le=1.0)
     digest_omits_default: ClassVar[tuple[str, ...]] = ("collided_factor",)
+    # 2: the robot starts near the room's centre, D from the start (ClutteredMazeEnvironment, hevo.tasks.room)
+    rules_revision: ClassVar[int] = 2
     faithful: ClassVar[tuple[str, ...]] = ("end_on_collision", "rules", "collided_factor")
 
 
@@ -324,6 +326,7 @@ class ExitRoom(Task):
             box_side=tuple(o.box_side),
             exit_width=o.exit_width,
             three_boxes_above=o.three_boxes_above,
+            start_at_centre=o.rules == "jbotevolver",
         )
 
     def fitness(self, out, batch, max_steps):
@@ -337,7 +340,9 @@ class RescueOpts(Options):
     box_side: SizeRange = [0.05, 0.2]
     three_boxes_above: float = 1.1
     teammate_lag: int = Field(8, ge=1, le=18)  # cycles the teammate trails the robot once found
-    rules_revision: ClassVar[int] = 3  # 3: the light sensors of the paper's code (SolveMazeOpts)
+    # 3: the light sensors of the paper's code (SolveMazeOpts); 4: the robot starts near the room's centre
+    # (hevo.tasks.room.centre_start).  Return to Room and the maze phase, which start elsewhere, keep their own
+    rules_revision: ClassVar[int] = 4
 
 
 class _RescueArena(Task):
@@ -361,6 +366,7 @@ class _RescueArena(Task):
             b, self.maze, cfg, rng, cfg=cfg, n_ir_rows=n_rows, mode=self.mode, side=tuple(o.side),
             box_side=tuple(o.box_side), three_boxes_above=o.three_boxes_above,
             start_heading=getattr(o, "start_heading", "in"), wrong_exits_only=o.rules == "jbotevolver",
+            start_at_centre=o.rules == "jbotevolver",
         )  # fmt: skip
 
 

@@ -40,7 +40,7 @@ from hevo.tasks.maze import (
     Maze,
     middle_squares,
 )
-from hevo.tasks.room import _overlaps
+from hevo.tasks.room import _overlaps, centre_start
 
 PHASES = ("room", "maze", "return")
 
@@ -70,6 +70,7 @@ def add_rescue_sample(
     start_depth: tuple[float, float] = (0.0, 0.1),
     heading_jitter_deg: float = 30.0,
     wrong_exits_only: bool = True,
+    start_at_centre: bool = True,
 ) -> None:
     """One sample of the rescue (`mode="rescue"`), of Return to Room (`mode="return"`) or of the maze phase
     alone (`mode="maze"`) on `path` of `m`.  In the maze and return phases the wrong cells are the other paths'
@@ -138,13 +139,16 @@ def add_rescue_sample(
     exit_pt = (x_door, y_door)
     lights = np.array([(x * s, y * s) for x, y, on in m.lights if path in on], dtype=np.float64).reshape(-1, 2)
 
-    if mode == "rescue":
+    if mode == "rescue":  # in the room: near its centre (hevo.tasks.room.centre_start) or, hevo 0.1, anywhere
         clear = ROBOT_RADIUS + 0.02
-        for _ in range(1000):
-            px = rng.uniform(x0 + clear, x0 + w - clear)
-            py = rng.uniform(y_top - h + clear, y_top - clear)
-            if not any(_overlaps((px, py, px, py), o, clear) for o in boxes):
-                break
+        if start_at_centre:
+            px, py = centre_start(rng, x0 + w / 2, y_top - h / 2, boxes, clear)
+        else:
+            for _ in range(1000):
+                px = rng.uniform(x0 + clear, x0 + w - clear)
+                py = rng.uniform(y_top - h + clear, y_top - clear)
+                if not any(_overlaps((px, py, px, py), o, clear) for o in boxes):
+                    break
         start = (px, py, rng.uniform(-np.pi, np.pi))
         labels, waypoints, phase_on_near = layers, [exit_pt, teammate, exit_pt], 1
         goal, goal_dist = exit_pt, float(np.hypot(exit_pt[0] - px, exit_pt[1] - py))

@@ -1,4 +1,11 @@
-"""The "Exit Room" arena (paper §5.2.1): a rectangular room with 2-3 boxes and one narrow exit."""
+"""The "Exit Room" arena (paper §5.2.1): a rectangular room with 2-3 boxes and one narrow exit.
+
+Under JBotEvolver's rules the robot starts near the room's centre, as ClutteredMazeEnvironment puts it (d9539d0:
+the centre + U(-0.05, 0.05) m in x and y, the `randomizex`/`randomizey` of every one of the authors' configs,
+widened by 0.1 m every 10 tries while it would touch a box) and as the paper's f_exit_room and its best
+controller assume ("moves away from the center of the room", §5.2.1); its heading is uniform.  hevo 0.1 drew
+the start anywhere in the room.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +14,25 @@ import numpy as np
 from hevo.sim.world import REGION_GOAL, REGION_NEUTRAL, ROBOT_RADIUS, SampleBuilder, sensor_personality
 
 WALL = 0.1
+
+
+START_JITTER = 0.05  # m: JBotEvolver's randomizex / randomizey
+START_WIDEN = 0.1  # m, every START_TRIES tries (ClutteredMazeEnvironment.setup)
+START_TRIES = 10
+
+
+def centre_start(
+    rng: np.random.Generator, cx: float, cy: float, boxes: list[tuple[float, float, float, float]], clear: float
+) -> tuple[float, float]:
+    """A start near (cx, cy) clear of the boxes, as ClutteredMazeEnvironment.setup draws it."""
+    r = START_JITTER
+    for k in range(1, 1001):
+        x, y = cx + rng.uniform(-r, r), cy + rng.uniform(-r, r)
+        if not any(_overlaps((x, y, x, y), o, clear) for o in boxes):
+            break
+        if k % START_TRIES == 0:
+            r += START_WIDEN
+    return x, y
 
 
 def _overlaps(a: tuple[float, float, float, float], b: tuple[float, float, float, float], gap: float) -> bool:
@@ -23,11 +49,12 @@ def add_room_sample(
     box_side: tuple[float, float],
     exit_width: float,
     three_boxes_above: float,
+    start_at_centre: bool = True,
 ) -> None:
-    """Randomise one room: sides U(side), an exit in a random wall, boxes, and a free random start pose.
-
-    Two boxes in rooms whose mean side is below `three_boxes_above`, three otherwise ("depending on its size").
-    """
+    """Randomise one room: sides U(side), an exit in a random wall, boxes, and a free start pose, near the
+    centre (`start_at_centre`, D then from the start) or anywhere (hevo 0.1, D from the centre), its heading
+    uniform.  Two boxes in rooms whose mean side is below `three_boxes_above`, three otherwise ("depending on
+    its size")."""
     w, h = rng.uniform(*side, size=2)
     hw, hh = w / 2, h / 2
     wall_id = int(rng.integers(4))  # 0 bottom, 1 right, 2 top, 3 left
@@ -64,18 +91,22 @@ def add_room_sample(
             continue
         boxes.append(box)
     clear = ROBOT_RADIUS + 0.02
-    for _ in range(1000):
-        sx = rng.uniform(-hw + clear, hw - clear)
-        sy = rng.uniform(-hh + clear, hh - clear)
-        if not any(_overlaps((sx, sy, sx, sy), o, clear) for o in boxes):
-            break
+    if start_at_centre:
+        sx, sy = centre_start(rng, 0.0, 0.0, boxes, clear)
+    else:
+        for _ in range(1000):
+            sx = rng.uniform(-hw + clear, hw - clear)
+            sy = rng.uniform(-hh + clear, hh - clear)
+            if not any(_overlaps((sx, sy, sx, sy), o, clear) for o in boxes):
+                break
     heading = rng.uniform(-np.pi, np.pi)
     rows, offs = sensor_personality(rng, n_ir_rows)
     b.add(
         rects=np.array(rects + boxes, dtype=np.float64),
         start=(sx, sy, heading),
         goal=exit_pt,
-        goal_dist=float(np.hypot(*exit_pt)),
+        # D: from the start (ClutteredMazeEvaluationFunction:105), under hevo 0.1 from the centre (the paper's text)
+        goal_dist=float(np.hypot(exit_pt[0] - sx, exit_pt[1] - sy) if start_at_centre else np.hypot(*exit_pt)),
         # one cell = the room and its walls: the exit is found once the robot is through the doorway
         region_geom=(-hw - t, -hh - t, w + 2 * t, h + 2 * t),
         region_labels=np.array([[REGION_NEUTRAL]], dtype=np.int8),
