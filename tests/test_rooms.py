@@ -156,6 +156,36 @@ def test_clean_actuator_cleans_a_spot_in_reach_or_stops_the_robot():
     assert out.cleaned[0] == 0 and np.all(rec.poses[0, :, 0] == 0.0)  # always stopped: nothing in reach
 
 
+def test_jbotevolvers_clean_actuator_stops_the_robot_when_it_cleans_too():
+    lay = Layout(1, 1, 3)
+    g = np.zeros(lay.genome_length)
+    g[-3:] = [2.0, 2.0, 2.0]  # forward, clean on
+    prog = compile_program(Node("c", KIND_PRIMITIVE, [0], 1, params=g, n_out=3))
+    near = arena(dust=np.array([(0.08, 0.0), (np.nan, np.nan)]))
+    x = {}
+    for stops in (False, True):
+        params = dataclasses.replace(QUIET, clean_stops=stops)
+        out, rec = simulate(np.zeros((1, 0)), near, program=prog, steps=10, params=params, record=1)
+        assert out.cleaned[0] == 1
+        x[stops] = rec.poses[0, :, 0]
+    # cleaned in cycle 0: the next cycle moves on the network's command, unless the actuator stopped the robot;
+    # after that nothing is in reach and both stand
+    assert x[False][1] > x[False][0] and x[True][1] == x[True][0]
+    assert np.all(x[False][2:] == x[False][1]) and np.all(x[True] == x[True][0])
+
+
+def test_jbotevolvers_clean_actuator_does_nothing_one_activation_in_twenty():
+    lay = Layout(1, 1, 3)
+    g = np.zeros(lay.genome_length)
+    g[-3:] = [2.0, 2.0, 2.0]
+    prog = compile_program(Node("c", KIND_PRIMITIVE, [0], 1, params=g, n_out=3))
+    far = arena(dust=np.array([(5.0, 0.0)]))
+    params = dataclasses.replace(QUIET, clean_fail=0.05, clean_stops=True)
+    out, rec = simulate(np.zeros((1, 0)), far, program=prog, steps=4000, params=params, record=1)
+    moving = np.mean(np.diff(rec.poses[0, :, 0]) > 0)  # a failed activation leaves the next cycle's motion
+    assert out.cleaned[0] == 0 and 0.035 < moving < 0.065
+
+
 def test_dust_spots_appear_every_period_at_most_five_in_their_sensor_cones():
     angles = np.radians(45.0 * np.arange(7))
     events = np.stack([0.2 * np.cos(angles), 0.2 * np.sin(angles)], axis=1)

@@ -39,7 +39,9 @@ from hevo.sim.jitopts import FASTMATH
 from hevo.sim.light import draw_light_rows, light_sensors, new_light_state
 from hevo.sim.outcomes import Outcomes, Recording
 from hevo.sim.params import (
+    P_CLEAN_FAIL,
     P_CLEAN_REACH,
+    P_CLEAN_STOPS,
     P_DOOR_OPEN,
     P_DUST_MAX,
     P_DUST_PERIOD,
@@ -56,7 +58,7 @@ from hevo.sim.params import (
     SimParams,
 )
 from hevo.sim.physics import collide, move, wheel_speeds
-from hevo.sim.rng import normal
+from hevo.sim.rng import normal, uniform
 from hevo.sim.rules import RUNNING, clean_spot, drop_dust, press_button, region, room_of, sample_rules
 from hevo.sim.sensors import N_IR_RAYS, directions, ir_sensors, lag_room, near_robot, ray_fan, room_sensors
 from hevo.sim.tables import (
@@ -252,9 +254,14 @@ def run_kernel(
             vl, vr, vl_prev, vr_prev = wheel_speeds(
                 wheels[0], wheels[1], nodes[leaf, K_DIRECT] != 0, vl_prev, vr_prev, wheel_noise, max_speed, rng
             )
-            if wheels[2] > 0.5:  # the clean actuator: the nearest spot in reach goes, else the robot stops
+            # the clean actuator: the nearest spot in reach goes, and the robot stops (JBotEvolver's, also when
+            # it cleans; hevo 0.1's only when nothing is in reach); JBotEvolver's fails now and then
+            if wheels[2] > 0.5 and (p[P_CLEAN_FAIL] <= 0.0 or uniform(rng) >= p[P_CLEAN_FAIL]):
                 if clean_spot(x, y, spots, alive, p[P_CLEAN_REACH]):
                     n_clean += 1
+                    if p[P_CLEAN_STOPS] != 0.0:
+                        vl_prev = 0.0
+                        vr_prev = 0.0
                 else:
                     vl_prev = 0.0
                     vr_prev = 0.0

@@ -36,6 +36,10 @@ class SimParams:
     button_range: float = 1.0
     button_cone_deg: float = 45.0  # half-angle of each of the 2 button sensors
     clean_reach: float = 0.05  # a spot this close to the body edge is cleaned
+    # JBotEvolver's PreyPickerActuator: an activation does nothing at all with this chance (its NOISESTDEV, 0.05),
+    # and stops the robot whether or not it cleans (`clean_stops`); hevo 0.1: always works, stops on a miss only
+    clean_fail: float = 0.0
+    clean_stops: bool = False
     dust_period: int = 100  # cycles between dust spots (10 s)
     dust_max: int = 5  # spots present at most
     door_open: int = 400  # cycles the doors stay open after a button press (40 s)
@@ -74,6 +78,8 @@ P_DUST_CONE = _FIELDS.index("dust_cone_deg")
 P_BUTTON_RANGE = _FIELDS.index("button_range")
 P_BUTTON_CONE = _FIELDS.index("button_cone_deg")
 P_CLEAN_REACH = _FIELDS.index("clean_reach")
+P_CLEAN_FAIL = _FIELDS.index("clean_fail")
+P_CLEAN_STOPS = _FIELDS.index("clean_stops")
 P_DUST_PERIOD = _FIELDS.index("dust_period")
 P_DUST_MAX = _FIELDS.index("dust_max")
 P_DOOR_OPEN = _FIELDS.index("door_open")

@@ -48,7 +48,8 @@ SizeRange = Annotated[Range, AfterValidator(_positive)]
 # tools/jbot_compare.py), the dust and button sensors' cones of +-45 and +-60 deg (PreySensor `angle=90`,
 # WallButtonSensor `angle=120`, halved by LightTypeSensor), whose readings lag 2 cycles (`lagbuffer=2`) and
 # carry LightTypeSensor's added noise (sd 0.01) and ConeTypeSensor's multiplied one (sd 0.05)
-# (conf_examples go_to_button_primitive, forage_primitive at eb1d9fc).
+# (conf_examples go_to_button_primitive, forage_primitive at eb1d9fc); the clean actuator as PreyPickerActuator
+# (d9539d0): an activation fails with probability 0.05 and otherwise stops the robot, cleaning or not.
 # hevo 0.1: SimParams' defaults.
 RULES: dict[str, dict[str, object]] = {
     "jbotevolver": {
@@ -59,6 +60,8 @@ RULES: dict[str, dict[str, object]] = {
         "room_lag": 2,
         "room_noise": 0.01,
         "room_gain_noise": 0.05,
+        "clean_fail": 0.05,
+        "clean_stops": True,
     },
     "hevo-0.1": {},
 }
@@ -435,8 +438,9 @@ RescueMaze.mode = "maze"
 class RoomsOpts(Options):
     side: SizeRange = [0.8, 1.2]
     # 2: the dust and button sensors as JBotEvolver's LightTypeSensor reads them (angle attenuation, distance
-    # from the centre, every button, noise) and 2 cycles late (hevo.sim.sensors.room_sensors, lag_room)
-    rules_revision: ClassVar[int] = 2
+    # from the centre, every button, noise) and 2 cycles late (hevo.sim.sensors.room_sensors, lag_room);
+    # 3: the clean actuator as JBotEvolver's PreyPickerActuator (RULES)
+    rules_revision: ClassVar[int] = 3
 
 
 class _TwoRooms(Task):
