@@ -245,6 +245,20 @@ def test_two_rooms_arena_layout_and_dust_patterns():
     assert not cb.rect_door.any() and np.isnan(cb.buttons).all()
 
 
+@pytest.mark.parametrize(("rules", "margin"), [("jbotevolver", 0.15), ("hevo-0.1", 0.05)])
+def test_dust_falls_as_far_from_the_walls_as_jbotevolver_drops_it(rules, margin):
+    """TwoRoomsEnvironment: 0.2 m inside the centre lines of its 0.1 m walls, 0.15 m from their faces."""
+    task = TASKS["clean"](TASKS["clean"].Opts(rules=rules))
+    batch = task.samples([keyed(4, k, 0) for k in range(30)], [0] * 30)
+    gaps = []
+    for k in range(30):
+        room = batch.areas[k][0]
+        ev = batch.dust_events[k]
+        gaps.append(np.minimum.reduce([ev[:, 0] - room[0], room[2] - ev[:, 0], ev[:, 1] - room[1], room[3] - ev[:, 1]]))
+    gaps = np.concatenate(gaps)
+    assert gaps.min() >= margin - 1e-12 and gaps.min() < margin + 0.01
+
+
 JBOT_QUIET = SimParams(
     wheel_noise=0.0, ir_noise=False, end_on_collision=False, jbot_compat=False, jbot_sensors=True,
     dust_cone_deg=45.0, button_cone_deg=60.0,

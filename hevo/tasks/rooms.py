@@ -28,7 +28,10 @@ WALL = 0.05
 CORRIDOR_HALF_LENGTH = 0.2
 CORRIDOR_WIDTH = 0.18
 BUTTON_OFFSET = 0.1  # from the door's edge along the wall
-DUST_MARGIN = 0.05
+DUST_MARGIN = 0.05  # hevo 0.1's: a spot at least this far from the walls
+# JBotEvolver's: TwoRoomsEnvironment draws a spot 0.2 m inside the lines its 0.1 m walls are centred on, so
+# 0.15 m from their faces (d9539d0 TwoRoomsEnvironment.update)
+JBOT_DUST_MARGIN = 0.15
 GRID = 0.05  # region cells
 PATTERNS = ((1, 0), (3, 1), (1, 1), (1, 3), (0, 1))
 
@@ -57,8 +60,10 @@ def add_rooms_sample(
     side: tuple[float, float] = (0.8, 1.2),
     dust_period: int = 100,
     single_room: bool = False,
+    dust_margin: float = DUST_MARGIN,
 ) -> None:
-    """One sample; `cfg` 0 draws the dust rate p at random, cfg k >= 1 uses the fixed rate PATTERNS[k - 1]."""
+    """One sample; `cfg` 0 draws the dust rate p at random, cfg k >= 1 uses the fixed rate PATTERNS[k - 1]; the
+    spots at least `dust_margin` from the walls."""
     half = CORRIDOR_WIDTH / 2
     c = CORRIDOR_HALF_LENGTH
     a_side, b_side = rng.uniform(*side, size=2)
@@ -101,8 +106,8 @@ def add_rooms_sample(
             room = start_room if (k % (na + nb)) < na else other
         rr = rooms[room]
         events[k] = (
-            rng.uniform(rr[0] + DUST_MARGIN, rr[2] - DUST_MARGIN),
-            rng.uniform(rr[1] + DUST_MARGIN, rr[3] - DUST_MARGIN),
+            rng.uniform(rr[0] + dust_margin, rr[2] - dust_margin),
+            rng.uniform(rr[1] + dust_margin, rr[3] - dust_margin),
         )
     events_out = events if objective == "clean" else None
     # objective -> goal
