@@ -246,7 +246,7 @@ def test_two_rooms_arena_layout_and_dust_patterns():
 
 
 @pytest.mark.parametrize(("rules", "margin"), [("jbotevolver", 0.15), ("hevo-0.1", 0.05)])
-def test_dust_falls_as_far_from_the_walls_as_jbotevolver_drops_it(rules, margin):
+def test_dust_falls_and_the_robot_starts_as_far_from_the_walls_as_in_jbotevolver(rules, margin):
     """TwoRoomsEnvironment: 0.2 m inside the centre lines of its 0.1 m walls, 0.15 m from their faces."""
     task = TASKS["clean"](TASKS["clean"].Opts(rules=rules))
     batch = task.samples([keyed(4, k, 0) for k in range(30)], [0] * 30)
@@ -257,6 +257,16 @@ def test_dust_falls_as_far_from_the_walls_as_jbotevolver_drops_it(rules, margin)
         gaps.append(np.minimum.reduce([ev[:, 0] - room[0], room[2] - ev[:, 0], ev[:, 1] - room[1], room[3] - ev[:, 1]]))
     gaps = np.concatenate(gaps)
     assert gaps.min() >= margin - 1e-12 and gaps.min() < margin + 0.01
+    # and the robot's start, where it is drawn in the room (not Clean's, near the centre)
+    task = TASKS["move-to-button"](TASKS["move-to-button"].Opts(rules=rules))
+    batch = task.samples([keyed(4, k, 0) for k in range(60)], [0] * 60)
+    starts = []
+    for k in range(60):
+        a = batch.areas[k]
+        room = a[0] if a[0][0] <= batch.start[k, 0] <= a[0][2] else a[1]
+        x, y = batch.start[k, :2]
+        starts.append(min(x - room[0], room[2] - x, y - room[1], room[3] - y))
+    assert min(starts) >= (0.15 if rules == "jbotevolver" else 0.0575) - 1e-12
 
 
 JBOT_QUIET = SimParams(

@@ -21,7 +21,7 @@ from hevo.tasks.fitness import f_exit_room, f_maze, f_monolithic, f_two_rooms, p
 from hevo.tasks.maze import add_maze_sample, load_maze, maze_configs, turns_beside_straight_way
 from hevo.tasks.rescue import PHASES, add_rescue_sample
 from hevo.tasks.room import add_room_sample
-from hevo.tasks.rooms import DUST_MARGIN, JBOT_DUST_MARGIN, PATTERNS, add_rooms_sample
+from hevo.tasks.rooms import DUST_MARGIN, JBOT_DUST_MARGIN, JBOT_START_MARGIN, PATTERNS, add_rooms_sample
 
 
 def _ordered(v: list[float]) -> list[float]:
@@ -439,7 +439,8 @@ class RoomsOpts(Options):
     side: SizeRange = [0.8, 1.2]
     # 2: the dust and button sensors as JBotEvolver's LightTypeSensor reads them (angle attenuation, distance
     # from the centre, every button, noise) and 2 cycles late (hevo.sim.sensors.room_sensors, lag_room);
-    # 3: the clean actuator as JBotEvolver's PreyPickerActuator (RULES), the spots 0.15 m from the walls
+    # 3: the clean actuator as JBotEvolver's PreyPickerActuator (RULES), the spots and the robot's start 0.15 m
+    # from the walls (hevo.tasks.rooms)
     rules_revision: ClassVar[int] = 3
 
 
@@ -457,6 +458,7 @@ class _TwoRooms(Task):
             b, rng, cfg=cfg, n_ir_rows=n_rows, objective=self.objective, steps=self._steps, side=tuple(self.opts.side),
             single_room=self.single_room,
             dust_margin=JBOT_DUST_MARGIN if self.opts.rules == "jbotevolver" else DUST_MARGIN,
+            **({"start_margin": JBOT_START_MARGIN} if self.opts.rules == "jbotevolver" else {}),
         )  # fmt: skip
 
     _steps = 3000  # dust events are drawn for this many cycles (a node's `steps` may be fewer)

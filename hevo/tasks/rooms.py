@@ -32,6 +32,8 @@ DUST_MARGIN = 0.05  # hevo 0.1's: a spot at least this far from the walls
 # JBotEvolver's: TwoRoomsEnvironment draws a spot 0.2 m inside the lines its 0.1 m walls are centred on, so
 # 0.15 m from their faces (d9539d0 TwoRoomsEnvironment.update)
 JBOT_DUST_MARGIN = 0.15
+# and puts the robot as far in (TwoRoomsEnvironment.placeRobots); hevo 0.1 let its body come within 2 cm of a wall
+JBOT_START_MARGIN = 0.15
 GRID = 0.05  # region cells
 PATTERNS = ((1, 0), (3, 1), (1, 1), (1, 3), (0, 1))
 
@@ -61,9 +63,10 @@ def add_rooms_sample(
     dust_period: int = 100,
     single_room: bool = False,
     dust_margin: float = DUST_MARGIN,
+    start_margin: float = ROBOT_RADIUS + 0.02,
 ) -> None:
     """One sample; `cfg` 0 draws the dust rate p at random, cfg k >= 1 uses the fixed rate PATTERNS[k - 1]; the
-    spots at least `dust_margin` from the walls."""
+    spots at least `dust_margin` from the walls, the robot's centre `start_margin` (Clean's: near the centre)."""
     half = CORRIDOR_WIDTH / 2
     c = CORRIDOR_HALF_LENGTH
     a_side, b_side = rng.uniform(*side, size=2)
@@ -87,7 +90,7 @@ def add_rooms_sample(
     start_room = 0 if single_room else int(rng.integers(2))
     other = 1 - start_room
     r = rooms[start_room]
-    clear = ROBOT_RADIUS + 0.02
+    clear = start_margin
     if single_room:
         cx, cy = (r[0] + r[2]) / 2, (r[1] + r[3]) / 2
         sx, sy = cx + rng.uniform(-0.1, 0.1), cy + rng.uniform(-0.1, 0.1)
