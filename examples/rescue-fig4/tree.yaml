@@ -11,7 +11,7 @@
 # main arbitrator 5-10-3).  The turns are evolved on the ten left-turn mazes (Turn Right on their mirror
 # images) and Follow Wall on the four corridors, as the paper did.  Fig. 4's own generation counts are in the
 # figure, not the text: the arbitrators' here (Solve Maze 300 as in solve_maze_preprogrammed.conf, the others
-# 100, the main arbitrator 200) are this project's choice.
+# 100, the main arbitrator 200) and Exit Room's 300 are this project's choice.
 #
 # Regenerate the results (trained/): hevo evolve examples/rescue-fig4/tree.yaml   (resumes where it stopped;
 # run directories under runs/rescue-fig4/, checkpoints committed beside this file while it is in progress)
@@ -37,6 +37,8 @@ nodes:
     task: exit-room
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     hidden: 10
+    # 300 as Solve Maze: at 100 (centre start) the best run solved 89 % and its failures were all collisions
+    evolution: {generations: 300}
   solve-maze:
     kind: evolved-arbitrator
     task: solve-maze
