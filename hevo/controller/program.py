@@ -70,7 +70,8 @@ class Node:
     max_links: int = 0
     # a preprogrammed behaviour that sets the wheel speeds itself, as JBotEvolver's do: they move the robot in
     # the cycle it runs, without the wheel actuator's noise; a network's command moves it one cycle later
-    # (hevo/sim/kernel.py, docs/simulator.md)
+    # (hevo/sim/kernel.py, docs/simulator.md).  A direct offline behaviour is JBotEvolver's push button, whose
+    # press the simulator applies by JBotEvolver's rules (hevo.controller.preprogrammed.PushButton)
     direct: bool = False
 
     @property
