@@ -143,11 +143,15 @@ def test_jbotevolvers_doors_stay_open_their_time_after_the_press_has_ended():
     assert front[11:49].max() == 0.0 and front[52:].min() > 0
 
 
+def drive_and_clean():
+    """A primitive that drives forward with the clean actuator always on."""
+    g = np.zeros(Layout(1, 1, 3).genome_length)
+    g[-3:] = [2.0, 2.0, 2.0]
+    return compile_program(Node("c", KIND_PRIMITIVE, [0], 1, params=g, n_out=3))
+
+
 def test_clean_actuator_cleans_a_spot_in_reach_or_stops_the_robot():
-    lay = Layout(1, 1, 3)
-    g = np.zeros(lay.genome_length)
-    g[-3:] = [2.0, 2.0, 2.0]  # forward, clean on
-    prog = compile_program(Node("c", KIND_PRIMITIVE, [0], 1, params=g, n_out=3))
+    prog = drive_and_clean()
     near = arena(dust=np.array([(0.08, 0.0), (np.nan, np.nan)]))
     out, rec = simulate(np.zeros((1, 0)), near, program=prog, steps=50, params=QUIET, record=1)
     assert out.cleaned[0] == 1
@@ -157,10 +161,7 @@ def test_clean_actuator_cleans_a_spot_in_reach_or_stops_the_robot():
 
 
 def test_jbotevolvers_clean_actuator_stops_the_robot_when_it_cleans_too():
-    lay = Layout(1, 1, 3)
-    g = np.zeros(lay.genome_length)
-    g[-3:] = [2.0, 2.0, 2.0]  # forward, clean on
-    prog = compile_program(Node("c", KIND_PRIMITIVE, [0], 1, params=g, n_out=3))
+    prog = drive_and_clean()
     near = arena(dust=np.array([(0.08, 0.0), (np.nan, np.nan)]))
     x = {}
     for stops in (False, True):
@@ -175,10 +176,7 @@ def test_jbotevolvers_clean_actuator_stops_the_robot_when_it_cleans_too():
 
 
 def test_jbotevolvers_clean_actuator_does_nothing_one_activation_in_twenty():
-    lay = Layout(1, 1, 3)
-    g = np.zeros(lay.genome_length)
-    g[-3:] = [2.0, 2.0, 2.0]
-    prog = compile_program(Node("c", KIND_PRIMITIVE, [0], 1, params=g, n_out=3))
+    prog = drive_and_clean()
     far = arena(dust=np.array([(5.0, 0.0)]))
     params = dataclasses.replace(QUIET, clean_fail=0.05, clean_stops=True)
     out, rec = simulate(np.zeros((1, 0)), far, program=prog, steps=4000, params=params, record=1)
