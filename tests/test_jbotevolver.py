@@ -21,7 +21,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tools.jbot_compare import DATA, ROOM_BUTTONS, ROOMS_DATA, hevo_episode, hevo_room_sensors, jbot_button_wraps
+from hevo.evaluate import keyed
+from hevo.tasks import TASKS
+from hevo.tasks.rooms import jbot_arena
+from tools.jbot_compare import (
+    ARENA_DATA,
+    ARENAS,
+    DATA,
+    ROOM_BUTTONS,
+    ROOMS_DATA,
+    arena_difference,
+    hevo_episode,
+    hevo_room_sensors,
+    jbot_button_wraps,
+)
 
 RECORDED = np.load(DATA)
 EPISODES = sorted({k.rsplit("/", 1)[0] for k in RECORDED.files})
@@ -113,3 +126,28 @@ def test_the_network_reads_the_dust_and_button_sensors_two_cycles_late_as_in_jbo
     clean = ~jbot_button_wraps(ROOMS["poses"], ROOM_BUTTONS).any(axis=(1, 2))[:-2]
     assert np.abs(h[2:] - jb[2:])[clean].max() < 2e-9
     assert np.abs(jb[2:] - ROOMS["now"][:-2]).max() == 0.0
+
+
+ARENA = np.load(ARENA_DATA)
+
+
+@pytest.mark.parametrize(("side", "lc"), ARENAS)
+def test_the_two_rooms_walls_doors_and_buttons_are_jbotevolvers(side, lc):
+    jb = tuple(ARENA[f"{side}/{lc}/{k}"] for k in ("rects", "door", "buttons"))
+    d = arena_difference(jb, jbot_arena(side, lc))
+    assert d["points"] > 300_000 and d["walls"] == 0 and d["doors"] == 0 and d["buttons"] == 0.0
+    # and the comparison sees a corridor 1 cm longer
+    d = arena_difference(jb, jbot_arena(side, lc + 0.01))
+    assert d["walls"] > 1000 and d["doors"] > 500 and d["buttons"] > 0.004
+
+
+def test_the_two_rooms_tasks_draw_jbotevolvers_arena_and_clean_keeps_its_room():
+    batch = TASKS["move-to-button"]().samples([keyed(3, k, 0) for k in range(40)], [0] * 40)
+    lc = 2 * np.abs(batch.buttons[:, 1, 0])
+    assert lc.min() >= 0.4 and lc.max() <= 0.6 and lc.max() - lc.min() > 0.1
+    side = batch.areas[:, 1, 2] - batch.areas[:, 1, 0] + 0.1
+    assert np.allclose(side, batch.areas[:, 1, 3] - batch.areas[:, 1, 1] + 0.1)  # square
+    assert side.min() >= 0.8 and side.max() <= 1.2
+    assert np.allclose(batch.buttons[:, :, 1], [-0.25, 0.25])
+    assert TASKS["clean"]().opts.digest_dump()["rules_revision"] == 3
+    assert TASKS["open-door"]().opts.digest_dump()["rules_revision"] == 4

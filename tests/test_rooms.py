@@ -220,8 +220,12 @@ def test_f_two_rooms_cases():
     assert f_two_rooms(out, np.array([1.0, 1.2]), 1000) == pytest.approx([1 + 10 * 0.75, 0.75])
 
 
-def test_two_rooms_arena_layout_and_dust_patterns():
-    task = TASKS["two-rooms"]()
+@pytest.mark.parametrize(
+    ("rules", "half_door", "button_y", "wall"), [("jbotevolver", 0.1, 0.25, 0.1), ("hevo-0.1", 0.09, 0.19, 0.0)]
+)
+def test_two_rooms_arena_layout_and_dust_patterns(rules, half_door, button_y, wall):
+    """JBotEvolver's arena (0.1 m walls centred on the drawn sides) and the paper's real one (hevo 0.1's)."""
+    task = TASKS["two-rooms"](TASKS["two-rooms"].Opts(rules=rules))
     assert task.train_configs == [0] and task.posteval_configs == [1, 2, 3, 4, 5]
     batch = task.samples([keyed(2, 0, k) for k in range(5)], [1, 2, 3, 4, 5])
     for k, (na, nb) in enumerate(PATTERNS):
@@ -232,12 +236,12 @@ def test_two_rooms_arena_layout_and_dust_patterns():
         in_start = [(rooms[start_room][0] <= x <= rooms[start_room][2]) for x, _ in ev]
         want = [(i % (na + nb)) < na for i in range(len(ev))]
         assert in_start == want
-        assert 0.8 <= a[2] - a[0] <= 1.2 and 0.8 <= b[2] - b[0] <= 1.2
+        assert 0.8 <= a[2] - a[0] + wall <= 1.2 and 0.8 <= b[2] - b[0] + wall <= 1.2
         r = batch.rects[batch.rect_start[k] : batch.rect_start[k + 1]]
         doors = batch.rect_door[batch.rect_start[k] : batch.rect_start[k + 1]]
-        assert doors.sum() == 2 and np.all(np.abs(r[doors][:, [1, 3]]) <= 0.09 + 1e-9)
-        # each button sits on the wall beside its door, 10 cm from the door's edge
-        assert np.allclose(np.abs(batch.buttons[k, :, 1]), 0.19)
+        assert doors.sum() == 2 and np.allclose(np.abs(r[doors][:, [1, 3]]), half_door)
+        # each button on the wall to the right of its door, seen from its room
+        assert np.allclose(batch.buttons[k, :, 1], [-button_y, button_y])
     clean = TASKS["clean"]()
     cb = clean.samples([keyed(2, 1, 0)], [0])
     assert not cb.rect_door.any() and np.isnan(cb.buttons).all()

@@ -4,6 +4,7 @@
     python tools/jbot_compare.py --jbot /tmp/jbot            # the comparison table
     python tools/jbot_compare.py --jbot /tmp/jbot --write    # and JBotEvolver's side to tests/data (the test's)
     python tools/jbot_compare.py --jbot /tmp/jbot --part rooms   # only the two-rooms sensors (seconds)
+    python tools/jbot_compare.py --jbot /tmp/jbot --part arena   # only the two-rooms walls (seconds)
 
 Both sides run without noise (JBotEvolver's `noiseenabled=0`, `offsetnoise=0`, its wheel noise compiled out;
 hevo's `ir_noise` and `wheel_noise` off) and without randomised starts or cell sizes, hevo's IR sensors reading
@@ -29,6 +30,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "tests" / "data" / "jbotevolver-d9539d0.npz"
 ROOMS_DATA = ROOT / "tests" / "data" / "jbotevolver-rooms-d9539d0.npz"
+ARENA_DATA = ROOT / "tests" / "data" / "jbotevolver-arena-d9539d0.npz"
 IR = ["ir_front_right", "ir_right", "ir_left", "ir_front_left"]
 LIGHT_SENSOR = """,EpuckLightSensor=(classname=simulation.robot.sensors.EpuckLightSensor,id=2,numbersensors=2,\
 orientation=0,angle=45,range=0.1,fixedvalue=15)"""
@@ -281,6 +283,67 @@ def hevo_room_sensors(spots: np.ndarray, poses: np.ndarray) -> dict:
     return {"now": now, "read": read}
 
 
+ARENAS = ((0.8, 0.4), (1.0, 0.5), (1.2, 0.6), (0.93, 0.47))  # room side, doors' walls apart (m)
+
+
+def jbot_walls(jbot: Path, side: float, lc: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """TwoRoomsEnvironment's walls for one square room side and corridor: rects (x0, y0, x1, y1), door flags and
+    the buttons' centres."""
+    conf = ROOMS_CONF.replace("corridorwidth=0.3", f"corridorwidth={lc!r},arenawidth={side!r},arenaheight={side!r}")
+    with tempfile.TemporaryDirectory() as d:
+        (Path(d) / "rooms.conf").write_text(conf)
+        (Path(d) / "cases.txt").write_text("")
+        cp = (jbot / "classpath.txt").read_text().strip()
+        res = subprocess.run(["java", "-cp", cp, "RoomSensors", "rooms.conf", "cases.txt"], cwd=d,
+                             capture_output=True, text=True, timeout=120, check=True)  # fmt: skip
+    rows = [ln.split() for ln in res.stdout.splitlines()]
+    walls = np.array([[float(v) for v in r[1:]] for r in rows if r[0] == "wall"])
+    x, y, w, h, door = walls.T
+    rects = np.c_[x - w / 2, y - h / 2, x + w / 2, y + h / 2]
+    buttons = np.array([[float(v) for v in r[1:]] for r in rows if r[0] == "button"])
+    return rects, door > 0, buttons
+
+
+def occupancy(rects: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """(len(ys), len(xs)): which grid points lie inside a rect."""
+    inside = np.zeros((len(ys), len(xs)), dtype=bool)
+    for x0, y0, x1, y1 in rects:
+        inside[np.ix_((ys >= y0) & (ys <= y1), (xs >= x0) & (xs <= x1))] = True
+    return inside
+
+
+def arena_difference(jbot: tuple, hevo_arena, step: float = 0.002) -> dict:
+    """Walls and doors of the two arenas on a `step` grid, over every point within 4.5 cm of the free space (the
+    rooms, the corridor and its doors; the walls' far sides are out of every sensor's sight)."""
+    j_rects, j_door, j_buttons = jbot
+    h_rects, h_door = np.array(hevo_arena.rects), np.array(hevo_arena.doors)
+    lo, hi = j_rects[:, :2].min(axis=0) - 0.1, j_rects[:, 2:].max(axis=0) + 0.1
+    xs, ys = np.arange(lo[0], hi[0], step), np.arange(lo[1], hi[1], step)
+    free = [*hevo_arena.rooms, *h_rects[h_door], (h_rects[h_door][:, 0].min(), -0.1, h_rects[h_door][:, 2].max(), 0.1)]
+    m = 0.045
+    near = occupancy(np.array([(a - m, b - m, c + m, d + m) for a, b, c, d in free]), xs, ys)
+    walls = occupancy(j_rects[~j_door], xs, ys) != occupancy(h_rects[~h_door], xs, ys)
+    doors = occupancy(j_rects[j_door], xs, ys) != occupancy(h_rects[h_door], xs, ys)
+    return {"points": int(near.sum()), "walls": int((walls & near).sum()), "doors": int((doors & near).sum()),
+            "buttons": float(np.abs(j_buttons - hevo_arena.buttons).max())}  # fmt: skip
+
+
+def arena(jbot: Path, write: bool) -> None:
+    from hevo.tasks.rooms import jbot_arena
+
+    saved = {}
+    for side, lc in ARENAS:
+        walls = jbot_walls(jbot, side, lc)
+        saved.update({f"{side}/{lc}/rects": walls[0], f"{side}/{lc}/door": walls[1], f"{side}/{lc}/buttons": walls[2]})
+        d = arena_difference(walls, jbot_arena(side, lc))
+        print(f"two-rooms arena, side {side} m, doors' walls {lc} m apart: of {d['points']} grid points (2 mm) "
+              f"near the free space, {d['walls']} differ in walls, {d['doors']} in doors; buttons max |d| "
+              f"{d['buttons']:.1e}")  # fmt: skip
+    if write:
+        np.savez_compressed(ARENA_DATA, **saved)
+        print(f"wrote {ARENA_DATA.relative_to(ROOT)}")
+
+
 def rooms(jbot: Path, write: bool) -> None:
     spots, poses = room_poses()
     j = jbot_room_sensors(jbot, spots, poses)
@@ -303,11 +366,13 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--jbot", type=Path, required=True, help="the directory tools/jbotevolver/build.sh built")
     ap.add_argument("--write", action="store_true", help="save JBotEvolver's side to tests/data")
-    ap.add_argument("--part", choices=("all", "mazes", "rooms"), default="all")
+    ap.add_argument("--part", choices=("all", "mazes", "rooms", "arena"), default="all")
     args = ap.parse_args()
+    if args.part in ("all", "arena"):
+        arena(args.jbot, args.write)
     if args.part in ("all", "rooms"):
         rooms(args.jbot, args.write)
-    if args.part == "rooms":
+    if args.part in ("rooms", "arena"):
         return 0
     saved: dict[str, np.ndarray] = {}
     exact = total = 0

@@ -440,8 +440,12 @@ class RoomsOpts(Options):
     # 2: the dust and button sensors as JBotEvolver's LightTypeSensor reads them (angle attenuation, distance
     # from the centre, every button, noise) and 2 cycles late (hevo.sim.sensors.room_sensors, lag_room);
     # 3: the clean actuator as JBotEvolver's PreyPickerActuator (RULES), the spots and the robot's start 0.15 m
-    # from the walls (hevo.tasks.rooms)
-    rules_revision: ClassVar[int] = 3
+    # from the walls (hevo.tasks.rooms); 4: JBotEvolver's arena (hevo.tasks.rooms `_jbot_arena`)
+    rules_revision: ClassVar[int] = 4
+
+
+class CleanOpts(RoomsOpts):
+    rules_revision: ClassVar[int] = 3  # Clean's single room is the same in both arenas
 
 
 class _TwoRooms(Task):
@@ -458,7 +462,7 @@ class _TwoRooms(Task):
             b, rng, cfg=cfg, n_ir_rows=n_rows, objective=self.objective, steps=self._steps, side=tuple(self.opts.side),
             single_room=self.single_room,
             dust_margin=JBOT_DUST_MARGIN if self.opts.rules == "jbotevolver" else DUST_MARGIN,
-            **({"start_margin": JBOT_START_MARGIN} if self.opts.rules == "jbotevolver" else {}),
+            **({"start_margin": JBOT_START_MARGIN, "arena": "jbotevolver"} if self.opts.rules == "jbotevolver" else {}),
         )  # fmt: skip
 
     _steps = 3000  # dust events are drawn for this many cycles (a node's `steps` may be fewer)
@@ -504,6 +508,7 @@ class CleanRoom(_Cleaning):
     until time runs out or the robot collides."""
 
     name = "clean"
+    Opts = CleanOpts
     objective = "clean"
     single_room = True
 

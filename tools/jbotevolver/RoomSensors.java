@@ -19,7 +19,8 @@ import simulation.robot.sensors.WallButtonSensor;
 /* hevo's side-by-side runner for JBotEvolver d9539d0's two-rooms sensors (tools/jbot_compare.py `rooms` drives
  * it): a configuration file with a PreySensor and a WallButtonSensor in TwoRoomsEnvironment, and a file of lines
  * "prey X Y" (the dust spots, placed in order) and "pose X Y HEADING" (where the robot is put, one after another).
- * Prints "button X Y" for each wall button, then per pose the readings the sensors computed there ("now", 8 dust
+ * Prints "button X Y" for each wall button, "wall X Y WIDTH HEIGHT DOOR" for every wall (its centre and sides,
+ * DOOR 1 for the two doors, buttons included as walls), then per pose the readings the sensors computed there ("now", 8 dust
  * and 2 button values) and the values the network reads through the lag buffer ("read", the same order). */
 public class RoomSensors {
     public static void main(String[] args) throws Exception {
@@ -48,6 +49,15 @@ public class RoomSensors {
         }
         for (Wall w : env.getButtons())
             System.out.println(String.format("button %.9f %.9f", w.getPosition().getX(), w.getPosition().getY()));
+        java.lang.reflect.Field doorsField = TwoRoomsEnvironment.class.getDeclaredField("doors");
+        doorsField.setAccessible(true);
+        List<?> doors = (List<?>) doorsField.get(env);
+        for (PhysicalObject o : env.getAllObjects())
+            if (o instanceof Wall) {
+                Wall w = (Wall) o;
+                System.out.println(String.format("wall %.9f %.9f %.9f %.9f %d", w.getPosition().getX(),
+                        w.getPosition().getY(), w.getWidth(), w.getHeight(), doors.contains(w) ? 1 : 0));
+            }
         ArrayList<PhysicalObject> all = env.getAllObjects();
         int t = 0;
         for (String line : lines) {
