@@ -1,7 +1,8 @@
 """`hevo watch`: one episode of a trained tree as a self-contained HTML page (docs/watch.md).
 
 The episode runs in the batched simulator, recorded; the page embeds the arena (walls, lights, the goal, the
-teammate), the robot's pose, its IR fans (shaded by each sensor's reading), the sensor values and which
+teammate; in the two rooms the doors, open or closed, the buttons and the dust spots on the floor), the robot's
+pose, its IR fans (shaded by each sensor's reading), the sensor values and which
 primitive held control at every step, and animates them with play, pause and a scrub bar.  No network: the
 data and the script are in the one file.  `page_for_log` does the same for an off-board log, which has no
 poses: the time series only.
@@ -40,6 +41,11 @@ def episode(subject: Subject, genome: np.ndarray, config: int, sample: int, step
     names = [prog.names[int(k)] for k in rec.leaves[0, :n]]
     primitives = sorted(set(names), key=names.index)
     status = int(out.status[0])
+    doors = batch.rect_door[r0:r1]
+    two_rooms = bool(doors.any()) or not np.isnan(batch.dust_events[0, 0, 0])
+    world = rec.world[0, :n] if two_rooms else np.zeros((n, 1))
+    spots = [[xy for xy in _r(w[1:].reshape(-1, 2), 3) if xy[0] == xy[0]] for w in world]  # NaN: no spot
+    buttons = batch.buttons[0]
     return {
         "kind": "episode",
         "title": f"{subject.config.name} on {subject.config.task}, configuration {config}, sample {sample}",
@@ -48,6 +54,10 @@ def episode(subject: Subject, genome: np.ndarray, config: int, sample: int, step
         "lights": _r(batch.lights[l0:l1]),
         "goal": _r(batch.goal[0]),
         "teammate": None if np.isnan(batch.teammate[0, 0]) else _r(batch.teammate[0]),
+        "doors": np.flatnonzero(doors).tolist(),
+        "doors_open": world[:, 0].astype(int).tolist() if two_rooms else [],
+        "buttons": _r(buttons[~np.isnan(buttons[:, 0])]),
+        "spots": spots if two_rooms else [],
         "radius": ROBOT_RADIUS,
         "ir": {"angles_deg": list(IR_ANGLES_DEG), "range": IR_RANGE, "opening_deg": 70.0},
         "poses": _r(rec.poses[0, :n], 4),

@@ -141,6 +141,9 @@ def test_jbotevolvers_doors_stay_open_their_time_after_the_press_has_ended():
     # pressed at cycle 0, standing until 9; open for the 40 cycles after, then closed again
     assert out.doors_opened[0] == 1 and front[0] > 0
     assert front[11:49].max() == 0.0 and front[52:].min() > 0
+    # the recording shows the doors open from the press to their closing (what `hevo watch` draws)
+    open_ = rec.world[0, :, 0]
+    assert open_[0] == 0.0 and open_[1:50].all() and not open_[52:].any()
 
 
 def drive_and_clean():
@@ -194,6 +197,11 @@ def test_dust_spots_appear_every_period_at_most_five_in_their_sensor_cones():
     assert dust[0].tolist() == pytest.approx([want] + [0.0] * 7)
     assert dust[150].tolist() == pytest.approx([want, want] + [0.0] * 6)
     assert dust[799].tolist() == pytest.approx([want] * 5 + [0.0] * 3)  # the 6th and 7th never appear
+    # the recording holds the spots on the floor at every cycle
+    spots = rec.world[0, :, 1:].reshape(800, -1, 2)
+    on_floor = (~np.isnan(spots[:, :, 0])).sum(axis=1)
+    assert on_floor[[0, 99, 100, 150, 799]].tolist() == [1, 1, 2, 2, 5]
+    assert np.allclose(spots[799], events[:5])
 
 
 def test_button_sensors_see_the_nearest_button_in_their_cones():

@@ -17,6 +17,7 @@ from hevo.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 HYBRID = ROOT / "examples" / "tmaze-hybrid" / "tree.yaml"
+CLEANING = ROOT / "examples" / "cleaning" / "tree.yaml"
 
 
 def _page_data(html: str) -> dict:
@@ -35,6 +36,20 @@ def test_watch_writes_one_self_contained_page(tmp_path):
     assert d["rects"] and len(d["lights"]) == 2 and set(d["primitives"]) <= {
         "solve-maze/follow-wall", "solve-maze/turn-left", "solve-maze/turn-right"}  # fmt: skip
     assert d["read"] == [0, 1, 2, 3, 4, 5]
+
+
+def test_a_two_rooms_page_shows_the_doors_buttons_and_dust(tmp_path):
+    out = tmp_path / "rooms.html"
+    r = CliRunner().invoke(main, ["watch", str(CLEANING), "--config", "3", "--out", str(out)])
+    assert r.exit_code == 0, r.output
+    d = _page_data(out.read_text())
+    n = len(d["poses"])
+    assert len(d["doors"]) == 2 and len(d["buttons"]) == 2
+    assert len(d["doors_open"]) == n and set(d["doors_open"]) <= {0, 1}
+    on_floor = [len(s) for s in d["spots"]]
+    assert len(on_floor) == n and on_floor[0] == 1 and max(on_floor) <= 5
+    # a spot appears every 10 s while fewer than five are down, and goes when cleaned
+    assert sum(d["spots"][k + 1] != d["spots"][k] for k in range(n - 1)) >= 3
 
 
 def test_watch_bad_input_is_a_clear_error(tmp_path):
@@ -79,6 +94,12 @@ def _plays(driver, page: Path) -> None:
 def test_the_episode_page_plays_in_a_real_browser(browser, tmp_path):
     out = tmp_path / "episode.html"
     assert CliRunner().invoke(main, ["watch", str(HYBRID), "--out", str(out)]).exit_code == 0
+    _plays(browser, out)
+
+
+def test_a_two_rooms_page_plays_in_a_real_browser(browser, tmp_path):
+    out = tmp_path / "rooms.html"
+    assert CliRunner().invoke(main, ["watch", str(CLEANING), "--config", "3", "--out", str(out)]).exit_code == 0
     _plays(browser, out)
 
 

@@ -80,6 +80,16 @@ IR_RIGHT, IR_LEFT = SENSORS.index("ir_right"), SENSORS.index("ir_left")  # JBotE
 IR_ANGLES_DEG_ARR = np.array(IR_ANGLES_DEG)
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def log_world(world_log, e, t, doors_open, spots, alive):
+    """What a recording shows of the two rooms at cycle t: the doors open (1) or not, each dust slot's spot
+    (NaN when the slot is empty)."""
+    world_log[e, t, 0] = 1.0 if doors_open else 0.0
+    for q in range(min(alive.shape[0], (world_log.shape[2] - 1) // 2)):
+        world_log[e, t, 1 + 2 * q] = spots[q, 0] if alive[q] else np.nan
+        world_log[e, t, 2 + 2 * q] = spots[q, 1] if alive[q] else np.nan
+
+
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, parallel=True)
 def run_kernel(
     nodes, links, params, evo_off, evo_len, n_fstate, n_istate, n_xin, valid,
@@ -91,14 +101,15 @@ def run_kernel(
     fixed, fnodes, flinks, fparams, frates, flut, f_nh, f_no,
     dist_cm, avg, ref, std, ldist, lref, lstd, p,
     out_steps, out_status, out_final, out_min, out_coll, out_phase, ph_steps, ph_min, ph_valid, ph_invalid,
-    out_clean, out_cross, out_doors, out_xy, traj, sens_log, leaf_log,
+    out_clean, out_cross, out_doors, out_xy, traj, sens_log, leaf_log, world_log,
 ):  # fmt: skip
     """Run every episode e = (genome ep_genome[e], sample ep_sample[e]) to its end, the controller being the
     compiled program (`hevo.controller.program`) with the genome written at `evo_off` — or, when `fixed`, its quantised
     twin (hevo/controller/fixed_nb.py) fed the sensor values in Q12.
 
-    `traj` (E_rec, steps, 3), `sens_log` (E_rec, steps, N_SENSORS) and `leaf_log` (E_rec, steps: the active
-    primitive's row) record the first E_rec episodes.
+    `traj` (E_rec, steps, 3), `sens_log` (E_rec, steps, N_SENSORS), `leaf_log` (E_rec, steps: the active
+    primitive's row) and `world_log` (E_rec, steps, 1 + 2 * dust slots: the doors open, the spots on the floor)
+    record the first E_rec episodes.
     """
     root_arb = nodes[0, K_KIND] == KIND_ARBITRATOR
     root_slot = nodes[0, K_ISTATE]
@@ -231,6 +242,7 @@ def run_kernel(
             if t < traj.shape[1] and e < n_rec:
                 for k in range(N_SENSORS):
                     sens_log[e, t, k] = sv[k]
+                log_world(world_log, e, t, doors_open, spots, alive)
             # --- controller ---
             if fixed:
                 for k in range(N_SENSORS):
@@ -298,6 +310,7 @@ def run_kernel(
                         leaf_log[e, q] = leaf
                         for k in range(N_SENSORS):
                             sens_log[e, q, k] = sv[k]
+                        log_world(world_log, e, q, door_timer > 0, spots, alive)
             t += skip
             door_timer = max(door_timer - 1 - skip, 0)
             if two_rooms:
@@ -414,6 +427,7 @@ def simulate(
     traj = np.zeros((n_rec, t_rec, 3))
     sens = np.zeros((n_rec, t_rec, N_SENSORS))
     leaves = np.full((n_rec, t_rec), -1, dtype=np.int64)
+    world = np.full((n_rec, t_rec, 1 + 2 * max(int(params.dust_max), 1)), np.nan)
     prog = program
     if fixed is not None:
         if fixed.nodes.shape[0] != prog.size:
@@ -437,9 +451,9 @@ def simulate(
         tab.distances_cm, tab.avg, tab.ref, tab.std, ltab.distances_cm, ltab.ref, ltab.std, params.to_array(),
         out.steps, out.status, out.final_dist, out.min_dist, out.collisions, out.phase, out.phase_steps,
         out.phase_min_dist, out.phase_valid, out.phase_invalid, out.cleaned, out.crossings, out.doors_opened,
-        out.final_xy, traj, sens, leaves,
+        out.final_xy, traj, sens, leaves, world,
     )  # fmt: skip
     if n_rec:
         for e in range(n_rec):
             leaves[e, out.steps[e] :] = -1
-    return out, (Recording(traj, sens, leaves) if n_rec else None)
+    return out, (Recording(traj, sens, leaves, world) if n_rec else None)

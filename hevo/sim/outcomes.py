@@ -43,3 +43,6 @@ class Recording:
     poses: np.ndarray
     sensors: np.ndarray
     leaves: np.ndarray
+    # (E_rec, T, 1 + 2 * dust slots): the doors open (1) or closed (0), then each dust slot's spot (x, y), NaN
+    # while the slot is empty; NaN after the end
+    world: np.ndarray | None = None
