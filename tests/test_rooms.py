@@ -329,3 +329,29 @@ def test_jbotevolvers_room_noise_is_added_then_multiplied():
     v = (0.3 - 0.1) / 0.3
     assert got.mean() == pytest.approx(v, abs=0.003)
     assert got.std() == pytest.approx(np.hypot(0.01, 0.05 * v), rel=0.08)
+
+
+def test_fig4s_turn_right_crosses_to_the_other_room_from_beside_the_button():
+    """The paper reuses Turn Right as Enter Corridor because the button is to the right of each door (§7): handed
+    the robot beside the start room's button, facing along the wall to the door, doors open, it must cross."""
+    from pathlib import Path
+
+    from hevo.pipeline import Resolver
+    from hevo.sim.world import REACHED_GOAL
+    from hevo.tree import load_tree
+
+    tree = Path(__file__).resolve().parents[1] / "examples" / "cleaning-fig8" / "tree.yaml"
+    prog = compile_program(Resolver(load_tree(tree)).node("enter-corridor"))
+    task = TASKS["change-room"]()
+    batch = task.samples([keyed(11, 3, k) for k in range(60)], [0] * 60)
+    rects = batch.rects.copy()
+    rects[batch.rect_door] += 20.0  # open for good
+    start = batch.start.copy()
+    jitter = np.random.default_rng(0).uniform(-0.3, 0.3, 60)
+    for k in range(60):
+        bx, by = batch.buttons[k, 0 if batch.start[k, 0] < 0 else 1]
+        side = np.sign(bx)
+        start[k] = (bx + side * (0.05 + 0.0375 + 0.03), by, -side * np.pi / 2 + jitter[k])
+    b = dataclasses.replace(batch, rects=rects, start=start)
+    out, _ = simulate(np.zeros((1, 0)), b, program=prog, steps=1000, params=task.sim_params())
+    assert np.mean(out.status == REACHED_GOAL) >= 0.95 and out.collisions.sum() == 0
