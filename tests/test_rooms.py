@@ -354,4 +354,5 @@ def test_fig4s_turn_right_crosses_to_the_other_room_from_beside_the_button():
         start[k] = (bx + side * (0.05 + 0.0375 + 0.03), by, -side * np.pi / 2 + jitter[k])
     b = dataclasses.replace(batch, rects=rects, start=start)
     out, _ = simulate(np.zeros((1, 0)), b, program=prog, steps=1000, params=task.sim_params())
-    assert np.mean(out.status == REACHED_GOAL) >= 0.95 and out.collisions.sum() == 0
+    crossed = out.status == REACHED_GOAL
+    assert crossed.mean() >= 0.95 and out.collisions.sum() == 0 and out.steps[crossed].max() <= 200
