@@ -769,7 +769,7 @@ def status(tree_file, as_json, scale) -> None:
     if as_json:
         click.echo(json.dumps({"tree": tree.name, "root": tree.root, "nodes": [asdict(r) for r in rows]}))
         return
-    table = Table(title=f"{tree.name}: {tree.results_dir}, children first")
+    table = Table(title=f"{tree.name}: {tree.results_dir}, children first", pad_edge=False)  # 2 columns more
     _name_column(table, tree.nodes)
     table.add_column("kind", no_wrap=True)
     table.add_column("state", no_wrap=True)
