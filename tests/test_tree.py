@@ -340,7 +340,7 @@ def test_status_of_the_shipped_trees_fits_80_columns(tree, monkeypatch):
     assert r.exit_code == 0, r.output
     lines = r.output.rstrip("\n").splitlines()
     assert max(len(line) for line in lines) <= 80
-    rows = {line.split("│")[1].strip(): line for line in lines if line.startswith("│ ") and line.split("│")[1].strip()}
+    rows = {line.split("│")[1].strip(): line for line in lines if line.startswith("│") and line.split("│")[1].strip()}
     t = load_tree(ROOT / "examples" / tree / "tree.yaml")
     res = Resolver(t)
     for name in t.order():
