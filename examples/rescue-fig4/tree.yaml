@@ -10,8 +10,9 @@
 # steps, 100 generations; StatsMain.java: Exit Room 4-10-2, Solve Maze 6-10-3, Return to Room 4-10-3, the
 # main arbitrator 5-10-3).  The turns are evolved on the ten left-turn mazes (Turn Right on their mirror
 # images) and Follow Wall on the four corridors, as the paper did.  Fig. 4's own generation counts are in the
-# figure, not the text: the arbitrators' here (Solve Maze 300 as in solve_maze_preprogrammed.conf, the others
-# 100, the main arbitrator 200) and Exit Room's 300 are this project's choice.
+# figure, not the text: the arbitrators' here (Solve Maze 300 as in solve_maze_preprogrammed.conf, Return to
+# Room the same 300 as its sibling over the same primitives, the main arbitrator 200) and Exit Room's 300 are
+# this project's choice (NOTES.md: at 100, Return to Room's fitness was still rising and capped the tree).
 #
 # Regenerate the results (trained/): hevo evolve examples/rescue-fig4/tree.yaml   (resumes where it stopped;
 # run directories under runs/rescue-fig4/, checkpoints committed beside this file while it is in progress)
@@ -52,6 +53,7 @@ nodes:
     inputs: [ir_front_right, ir_right, ir_left, ir_front_left]
     hidden: 10
     children: [follow-wall, turn-left, turn-right]
+    evolution: {generations: 300}
   follow-wall:
     kind: evolved-primitive
     task: follow-wall
