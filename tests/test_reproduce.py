@@ -45,7 +45,7 @@ def test_reproduce_smoke_scale_writes_report_and_images(tmp_path):
     assert set(shares) == arbitrators
     assert set(shares["rescue"]) == set(rescue.nodes["rescue"].children)
     assert abs(sum(shares["rescue"].values()) - 1.0) < 1e-9
-    assert set(summary["cleaning"]["fitness_by_config"]) == {"1:0", "3:1", "1:1", "1:3", "0:1"}
+    assert set(summary["cleaning"]["fitness_by_config"]) == {"random", "1:0", "3:1", "1:1", "1:3", "0:1"}
     assert (tmp_path / "work" / "reproduce-smoke" / "rescue" / "trained" / "rescue.json").exists()
 
 
@@ -140,3 +140,21 @@ def test_a_paper_figure_is_reproduced_only_when_its_rule_holds():
     figures = figures_section(evolving)[1]
     assert figures[0]["reproduced"] == "not yet" and figures[0]["measured"] == "missing: x"
     assert {f["reproduced"] for f in figures[1:]} == {"—"}  # the other trees are not in this summary
+
+
+def test_the_cleaning_figure_is_judged_on_random_dust_rates_as_the_paper_measured_it():
+    """The paper's 28 ± 8 spots and 2.86 crossings come from its evolutionary runs, whose dust rate is drawn per
+    sample; the fixed rates of Fig. 9 are another measurement and cannot reproduce them."""
+    from tools.reproduce import figures_section
+
+    def figure(row: dict, part: dict) -> dict:
+        row = {"node": "main", "best": 1.0, "mean_fitness": 20.0, **row}
+        found = figures_section({"cleaning-fig8": {"rows": [row], **part}})[1]
+        return next(f for f in found if f["tree"] == "cleaning-fig8")
+
+    good = figure({"mean_fitness_random": 28.4}, {"crossings": 1.0, "crossings_random": 3.1})
+    assert good["reproduced"] == "yes" and "28.4 spots" in good["measured"] and "3.10 crossings" in good["measured"]
+    assert figure({"mean_fitness_random": 27.9}, {"crossings_random": 3.1})["reproduced"] == "no"
+    assert figure({"mean_fitness_random": 28.4}, {"crossings_random": 2.5})["reproduced"] == "no"
+    fixed_only = figure({"mean_fitness_random": None}, {"crossings": 3.0})
+    assert fixed_only["reproduced"] == "no" and "fixed dust rates only" in fixed_only["measured"]

@@ -234,7 +234,7 @@ def test_f_two_rooms_cases():
 def test_two_rooms_arena_layout_and_dust_patterns(rules, half_door, button_y, wall):
     """JBotEvolver's arena (0.1 m walls centred on the drawn sides) and the paper's real one (hevo 0.1's)."""
     task = TASKS["two-rooms"](TASKS["two-rooms"].Opts(rules=rules))
-    assert task.train_configs == [0] and task.posteval_configs == [1, 2, 3, 4, 5]
+    assert task.train_configs == [0] and task.posteval_configs == [0, 1, 2, 3, 4, 5]
     batch = task.samples([keyed(2, 0, k) for k in range(5)], [1, 2, 3, 4, 5])
     for k, (na, nb) in enumerate(PATTERNS):
         a, b = batch.areas[k]

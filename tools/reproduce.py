@@ -76,7 +76,8 @@ PAPER = {
         "monolithic": "NEAT: left the room 77 %, correct maze exit 19 %, whole task 0 % (mean of runs)"
     },
 }
-PATTERN_NAMES = ("1:0", "3:1", "1:1", "1:3", "0:1")
+# the two-rooms configurations: 0 the random dust rate of evolution (the paper's 28 ± 8), 1-5 Fig. 9's fixed rates
+DUST_RATES = ("random", "1:0", "3:1", "1:1", "1:3", "0:1")
 PAPER_WHOLE_TASK = {"monolithic": "17 % (mean of runs)", "monolithic-ga": "17 % (mean of runs)",
                     "monolithic-neat": "0 % (mean of runs)"}  # fmt: skip
 
@@ -118,11 +119,14 @@ def judge_mean(paper: float, baseline: bool = False) -> Callable[[dict, dict], t
 
 
 def judge_cleaning(row: dict, part: dict) -> tuple[str, bool]:
-    cross = part.get("crossings")
-    if cross is None:
-        return f"{row['mean_fitness']:.1f} spots (mean of runs)", False
-    text = f"{row['mean_fitness']:.1f} spots (mean of runs), {cross:.2f} crossings per sample"
-    return text, row["mean_fitness"] >= 28 and cross >= 2.86
+    """On samples drawn as evolution drew them (a random dust rate), where the paper measured its figures; a
+    result post-evaluated on the fixed rates only cannot be judged."""
+    spots = row.get("mean_fitness_random")
+    cross = part.get("crossings_random")
+    if spots is None or cross is None:
+        return f"{row['mean_fitness']:.1f} spots (mean of runs, fixed dust rates only)", False
+    text = f"{spots:.1f} spots (mean of runs), {cross:.2f} crossings per sample, random dust rates"
+    return text, spots >= 28 and cross >= 2.86
 
 
 @dataclasses.dataclass(frozen=True)
@@ -216,6 +220,12 @@ def node_rows(tree: Tree, res: Resolver) -> list[dict]:
         runs = r["posteval"]["runs"]
         rates = np.array([x["solve_rate"] for x in runs])
         fits = np.array([x["fitness_mean"] for x in runs])
+        cfgs = r["posteval"].get("posteval_configs", [])
+        random_rate = (  # the two rooms' fitness where evolution's dust rates are drawn (configuration 0)
+            float(np.mean([x["per_config_fitness"][cfgs.index(0)] for x in runs]))
+            if spec.task == "two-rooms" and 0 in cfgs
+            else None
+        )
         ev = spec.evolution
         n = r["posteval"]["samples_per_config"] * r["posteval"]["configs"]
         rows.append({
@@ -225,6 +235,7 @@ def node_rows(tree: Tree, res: Resolver) -> list[dict]:
             "sd": float(rates.std()), "above80": int((rates >= 0.8).sum()), "above89": int((rates > 0.89).sum()),
             "runs": len(runs), "best_fitness": r["posteval"].get("best_fitness", float(fits.max())),
             "mean_fitness": float(fits.mean()), "sd_fitness": float(fits.std()), "seconds": run_seconds(res, name, r),
+            "mean_fitness_random": random_rate,
             "selected": r["run"], "history": r["history"], "rates": rates, "fits": fits,
             "select_by": r["posteval"].get("select_by", "solve_rate"), "fresh": fresh_rate(tree, res, name, r),
         })  # fmt: skip
@@ -370,14 +381,18 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
         extra = {"left_room": left, "found_teammate": found, "completed": done}
     if subject.task.select_by == "fitness":  # cleaning: fitness per dust configuration (Fig. 9)
         fit = ev.fitness[0]
-        groups = {PATTERN_NAMES[c - 1]: fit[batch.cfg == c] for c in subject.task.posteval_configs}
+        groups = {DUST_RATES[c]: fit[batch.cfg == c] for c in subject.task.posteval_configs}
+        random_rate = batch.cfg == 0
         cells = ", ".join(f"{k}: {v.mean():.1f} ± {v.std():.1f}" for k, v in groups.items())
+        at_random = f" ({out.crossings[random_rate].mean():.2f} at random rates)" if random_rate.any() else ""
         md.append(f"Selected controller, spots cleaned per sample by dust rate (start room : other room): {cells}; "
-                  f"crossings per sample {out.crossings.mean():.2f}.\n")  # fmt: skip
+                  f"crossings per sample {out.crossings.mean():.2f}{at_random}.\n")  # fmt: skip
         plots.boxplot(groups, images / f"{name}-cleaning.png", "spots cleaned", "cleaning: per dust rate (Fig. 9)")
         md.append(f"![spots cleaned per configuration]({images.name}/{name}-cleaning.png)\n")
         extra = {"fitness_by_config": {k: float(v.mean()) for k, v in groups.items()},
                  "crossings": float(out.crossings.mean())}  # fmt: skip
+        if random_rate.any():
+            extra["crossings_random"] = float(out.crossings[random_rate].mean())
     # a few trajectories: one sample of each configuration
     pick = []
     for c in subject.task.posteval_configs[:4]:

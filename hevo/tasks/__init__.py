@@ -514,8 +514,10 @@ class CleanRoom(_Cleaning):
 
 
 class TwoRooms(_Cleaning):
-    """The whole cleaning task (3000 cycles): spots cleaned; evolution draws the dust rate p at random, the
-    post-evaluation uses the paper's fixed rates 1:0, 3:1, 1:1, 1:3 and 0:1 (configurations 1-5)."""
+    """The whole cleaning task (3000 cycles): spots cleaned; evolution draws the dust rate p at random
+    (configuration 0), and so does the post-evaluation, where the paper's 28 +- 8 spots and 2.86 crossings were
+    measured ("in the ten evolutionary runs"), beside its fixed rates 1:0, 3:1, 1:1, 1:3 and 0:1 of Fig. 9
+    (configurations 1-5)."""
 
     name = "two-rooms"
     objective = "clean"
@@ -531,7 +533,7 @@ class TwoRooms(_Cleaning):
 
     @property
     def posteval_configs(self) -> list[int]:
-        return list(range(1, 1 + len(PATTERNS)))
+        return list(range(1 + len(PATTERNS)))
 
 
 TASKS: dict[str, type[Task]] = {
