@@ -330,7 +330,16 @@ def test_a_result_file_is_trusted_only_as_written(tmp_path, edit):
 
 
 @pytest.mark.parametrize(
-    "tree", ["rescue", "tmaze-hybrid", "cleaning", "rescue-fig4", "cleaning-fig8", "monolithic-neat"]
+    "tree",
+    [
+        "rescue",
+        "tmaze-hybrid",
+        "cleaning",
+        "rescue-fig4",
+        "cleaning-fig8",
+        "cleaning-fig8-free-press",
+        "monolithic-neat",
+    ],
 )
 def test_status_of_the_shipped_trees_fits_80_columns(tree, monkeypatch):
     """Kinds and figures never cut; a done evolved node on one line (a reference or a waiting node's longer
