@@ -158,3 +158,11 @@ def test_the_cleaning_figure_is_judged_on_random_dust_rates_as_the_paper_measure
     assert figure({"mean_fitness_random": 28.4}, {"crossings_random": 2.5})["reproduced"] == "no"
     fixed_only = figure({"mean_fitness_random": None}, {"crossings": 3.0})
     assert fixed_only["reproduced"] == "no" and "fixed dust rates only" in fixed_only["measured"]
+
+
+def test_a_push_button_charged_other_than_the_papers_time_is_a_listed_deviation():
+    from tools.reproduce import deviations
+
+    free = deviations(load_tree(ROOT / "examples/cleaning-fig8-free-press/tree.yaml"))
+    assert free == {"push-button": {"duration": 1, "duration_near_wall": 1}}
+    assert "push-button" not in deviations(load_tree(ROOT / "examples/cleaning-fig8/tree.yaml"))

@@ -32,6 +32,7 @@ sys.path.insert(0, str(ROOT))
 
 from hevo import plots  # noqa: E402
 from hevo.config import NodeConfig  # noqa: E402
+from hevo.controller.preprogrammed import PushButton  # noqa: E402
 from hevo.evaluate import Subject, evaluate, posteval_samples  # noqa: E402
 from hevo.evolve import load_run  # noqa: E402
 from hevo.pipeline import DONE, Resolver, evolve_tree, read_result, with_overrides  # noqa: E402
@@ -39,11 +40,12 @@ from hevo.sim.world import REACHED_GOAL  # noqa: E402
 from hevo.tree import PreprogrammedConfig, Tree, load_tree  # noqa: E402
 from tools.spread import wilson  # noqa: E402
 
-# cleaning reuses a rescue node: after it; the last five are the paper's trees under its rules, evolved across
-# sessions: reported as far as they are done (cleaning-fig8 reuses a rescue-fig4 node)
+# cleaning reuses a rescue node: after it; the next five are the paper's trees under its rules, evolved across
+# sessions: reported as far as they are done (cleaning-fig8 reuses a rescue-fig4 node); the last is Fig. 8 with
+# the push button charged as JBotEvolver's code does in evolution (reusing cleaning-fig8's and rescue-fig4's nodes)
 EXPERIMENTS = (
     "tmaze-hybrid", "rescue", "monolithic", "cleaning", "rescue-fig4", "tmaze-fig6", "cleaning-fig8", "monolithic-ga",
-    "monolithic-neat",
+    "monolithic-neat", "cleaning-fig8-free-press",
 )  # fmt: skip
 SCALES = {
     "shipped": {},
@@ -71,6 +73,7 @@ PAPER = {
     },
     "tmaze-fig6": {"solve-maze": "mean 50 % (± 31 %), best 93 %, 3 of 10 runs ≥ 80 %"},
     "cleaning-fig8": {"main": "fitness 28 ± 8 (mean of runs), best 29 ± 6; 2.86 crossings per sample"},
+    "cleaning-fig8-free-press": {"main": "fitness 28 ± 8 (mean of runs), best 29 ± 6; 2.86 crossings per sample"},
     "monolithic-ga": {"monolithic": "left the room 92 %, correct maze exit 51 %, whole task 17 % (mean of runs)"},
     "monolithic-neat": {
         "monolithic": "NEAT: left the room 77 %, correct maze exit 19 %, whole task 0 % (mean of runs)"
@@ -285,14 +288,21 @@ def budget(tree: Tree) -> float:
 def deviations(tree: Tree) -> dict[str, dict[str, object]]:
     """Per evolved node, the task options it sets against the paper's rule (Options.faithful), and
     `reset_outputs` where an arbitrator zeroes a chosen child's outputs, which JBotEvolver kept; per
-    preprogrammed node, a `style` other than JBotEvolver's behaviours."""
+    preprogrammed node, a `style` other than JBotEvolver's behaviours, and a push button charged other than the
+    paper's real-robot time."""
     out = {}
     for name in tree.order():
         spec = tree.nodes[name]
         if isinstance(spec, PreprogrammedConfig):
-            style = getattr(spec.make(), "style", "jbotevolver")
+            behaviour = spec.make()
+            style = getattr(behaviour, "style", "jbotevolver")
             if style != "jbotevolver":
                 out[name] = {"style": style}
+            elif isinstance(behaviour, PushButton):
+                fields = type(behaviour).model_fields
+                charge = {k: getattr(behaviour, k) for k in ("duration", "duration_near_wall")}
+                if any(v != fields[k].default for k, v in charge.items()):
+                    out[name] = charge
         if not isinstance(spec, NodeConfig):
             continue
         dev = spec.make_task().opts.deviations()
