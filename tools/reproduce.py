@@ -355,8 +355,8 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
     md.append(f"\nEvolution wall time of the whole tree on this machine: {total / 60:.1f} min.\n")
     dev = deviations(tree)
     if dev:
-        md.append("**Deviations from the paper's rules** (options these results were evolved with; the paper and "
-                  "JBotEvolver run the opposite, docs/simulator.md):\n")  # fmt: skip
+        md.append("**Deviations from the paper's rules** (options these results were evolved with against the "
+                  "paper's text; docs/simulator.md says where JBotEvolver's code runs them):\n")  # fmt: skip
         md.extend(f"- `{node}`: {', '.join(f'`{k}: {v}`' for k, v in opts.items())}" for node, opts in dev.items())
         md.append("")
     shares = {r["node"]: child_shares(tree, res, r["node"]) for r in rows if r["kind"] == "evolved-arbitrator"
