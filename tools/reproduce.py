@@ -37,6 +37,7 @@ from hevo.evaluate import Subject, evaluate, posteval_samples  # noqa: E402
 from hevo.evolve import load_run  # noqa: E402
 from hevo.pipeline import DONE, Resolver, evolve_tree, read_result, with_overrides  # noqa: E402
 from hevo.sim.world import REACHED_GOAL  # noqa: E402
+from hevo.tasks.rooms import PATTERNS  # noqa: E402
 from hevo.tree import PreprogrammedConfig, Tree, load_tree  # noqa: E402
 from tools.spread import wilson  # noqa: E402
 
@@ -80,7 +81,7 @@ PAPER = {
     },
 }
 # the two-rooms configurations: 0 the random dust rate of evolution (the paper's 28 ± 8), 1-5 Fig. 9's fixed rates
-DUST_RATES = ("random", "1:0", "3:1", "1:1", "1:3", "0:1")
+DUST_RATES = ("random", *(f"{a}:{b}" for a, b in PATTERNS))
 PAPER_WHOLE_TASK = {"monolithic": "17 % (mean of runs)", "monolithic-ga": "17 % (mean of runs)",
                     "monolithic-neat": "0 % (mean of runs)"}  # fmt: skip
 
