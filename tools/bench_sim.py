@@ -1,16 +1,18 @@
 """Benchmark of the batched simulator on the double T-maze workload, optionally side by side with another revision.
 
-Workload: 1 e-puck in the double T-maze, 4 IR x 7 rays + 2 light sensors, a 6-10-2 CTRNN, random genomes,
-5000 episodes (100 genomes x 50 samples, at most 1000 steps), the task's default rules.  Prints robot control
-steps per second on 1 thread and on all threads, and the wall time of one paper-scale generation (100 x 50
-samples, including sample construction, the GA and the checkpoint).
+Workload (`--workload tmaze`, the default): 1 e-puck in the double T-maze, 4 IR x 7 rays + 2 light sensors, a
+6-10-2 CTRNN, random genomes, 5000 episodes (100 genomes x 50 samples, at most 1000 steps), the task's default
+rules.  `--workload clean`: Fig. 8's Clean primitive (examples/cleaning-fig8: one room, falling dust, 4 IR + 8
+dust sensors, a 12-5-3 CTRNN), 1000 episodes (20 genomes x 50 samples, at most 3000 steps).  Prints robot
+control steps per second on 1 thread and on all threads, and the wall time of one paper-scale generation (100
+genomes x the node's samples, including sample construction, the GA and the checkpoint).
 
 With `--baseline REV` the same measurements run on a git worktree of REV (its hevo package, this script's
 workload), alternating with this checkout's, and the ratios are printed: a speed-up is read side by side on
 one machine in one invocation, never against figures from another.  Without it, the kernel interpreted
 (NUMBA_DISABLE_JIT=1, a few episodes) is the reference path.
 
-    python tools/bench_sim.py [--json] [--repeat N] [--rounds N] [--baseline REV]
+    python tools/bench_sim.py [--workload tmaze|clean] [--json] [--repeat N] [--rounds N] [--baseline REV]
 """
 
 from __future__ import annotations
@@ -25,32 +27,56 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-NODE = ROOT / "examples" / "primitives" / "solve-maze.yaml"
+# workload -> (node file, or tree file and node), genomes and samples of a measurement, its description
+WORKLOADS = {
+    "tmaze": (
+        (ROOT / "examples" / "primitives" / "solve-maze.yaml", None),
+        100,
+        50,
+        "double T-maze, 1 e-puck, 4 IR x 7 rays + 2 light, 6-10-2 CTRNN, random genomes, 5000 episodes "
+        "(100 genomes x 50 samples), <= 1000 steps",
+    ),
+    "clean": (
+        (ROOT / "examples" / "cleaning-fig8" / "tree.yaml", "clean"),
+        20,
+        50,
+        "Fig. 8's Clean, 1 e-puck, 4 IR x 7 rays + 8 dust, 12-5-3 CTRNN, random genomes, 1000 episodes "
+        "(20 genomes x 50 samples), <= 3000 steps",
+    ),
+}
 JBOT_STEPS_PER_S_PER_CORE = 20_000  # docs/simulator.md, Speed: Java 17, sequential executor, paper scale
 
 
-def workload(n_genomes: int, n_samples: int, seed: int = 0):
+def node_config(name: str):
+    """The workload's node, from its node file or its tree."""
+    from hevo.config import load_node
+    from hevo.tree import load_tree
+
+    path, node = WORKLOADS[name][0]
+    return load_node(path) if node is None else load_tree(path).nodes[node]
+
+
+def workload(name: str, n_genomes: int, n_samples: int, seed: int = 0):
     import numpy as np
 
-    from hevo.config import load_node
     from hevo.evaluate import Subject, generation_samples
 
-    node = load_node(NODE)
+    node = node_config(name)
     node = node.model_copy(update={"evolution": node.evolution.model_copy(update={"samples": n_samples})})
     subject = Subject.primitive(node)
     batch = generation_samples(subject, run=0, generation=seed)
-    genomes = 2.0 * np.random.default_rng(seed).standard_normal((n_genomes, 202))
+    genomes = 2.0 * np.random.default_rng(seed).standard_normal((n_genomes, subject.genome_length))
     return subject, genomes, batch
 
 
-def steps_per_s(threads: int, repeat: int, n_genomes: int = 100, n_samples: int = 50) -> tuple[float, int]:
+def steps_per_s(name: str, threads: int, repeat: int) -> tuple[float, int]:
     """Best of `repeat` evaluations of the workload on `threads` threads."""
     import numba
 
     from hevo.evaluate import evaluate
 
     numba.set_num_threads(threads)
-    subject, genomes, batch = workload(n_genomes, n_samples)
+    subject, genomes, batch = workload(name, *WORKLOADS[name][1:3])
     evaluate(subject, genomes[:2], batch)  # load or compile the kernel
     best, steps = 0.0, 0
     for _ in range(repeat):
@@ -62,15 +88,14 @@ def steps_per_s(threads: int, repeat: int, n_genomes: int = 100, n_samples: int 
     return best, steps
 
 
-def generation_seconds(threads: int) -> float:
+def generation_seconds(name: str, threads: int) -> float:
     import numba
 
-    from hevo.config import load_node
     from hevo.evaluate import Subject
     from hevo.evolve import evolve_run, prepare_output
 
     numba.set_num_threads(threads)
-    node = load_node(NODE)
+    node = node_config(name)
     node = node.model_copy(update={"evolution": node.evolution.model_copy(update={"generations": 1})})
     with tempfile.TemporaryDirectory() as d:
         prepare_output(node, Path(d))
@@ -79,27 +104,27 @@ def generation_seconds(threads: int) -> float:
         return time.perf_counter() - t0
 
 
-def measure(repeat: int) -> dict:
+def measure(name: str, repeat: int) -> dict:
     """Every figure of one side, in this process (the hevo on sys.path)."""
     import numba
 
     threads = numba.config.NUMBA_NUM_THREADS
-    rate_1, steps = steps_per_s(1, repeat)
-    rate_n, _ = steps_per_s(threads, repeat)
+    rate_1, steps = steps_per_s(name, 1, repeat)
+    rate_n, _ = steps_per_s(name, threads, repeat)
     return {
         "threads": threads,
         "robot_steps": steps,
         "robot_steps_per_s_1_thread": rate_1,
         "robot_steps_per_s": rate_n,
-        "paper_generation_seconds": generation_seconds(threads),
+        "paper_generation_seconds": generation_seconds(name, threads),
     }
 
 
-def run_side(src: Path, repeat: int) -> dict:
+def run_side(src: Path, name: str, repeat: int) -> dict:
     """`measure` in a fresh interpreter importing hevo from `src`."""
     env = dict(os.environ, PYTHONPATH=str(src))
     out = subprocess.run(
-        [sys.executable, str(Path(__file__).resolve()), "--measure", "--repeat", str(repeat)],
+        [sys.executable, str(Path(__file__).resolve()), "--measure", "--workload", name, "--repeat", str(repeat)],
         env=env,
         cwd=src,
         capture_output=True,
@@ -121,16 +146,16 @@ def best_of(a: dict | None, b: dict) -> dict:
     }
 
 
-def python_reference(n_genomes: int, n_samples: int) -> float:
+def python_reference(name: str, n_genomes: int, n_samples: int) -> float:
     """The same kernel code, interpreted (NUMBA_DISABLE_JIT=1), in a subprocess."""
     code = (
         "import sys, time; sys.path.insert(0, sys.argv[1]); from tools.bench_sim import workload; "
-        "from hevo.evaluate import evaluate; s, g, b = workload(int(sys.argv[2]), int(sys.argv[3])); "
+        "from hevo.evaluate import evaluate; s, g, b = workload(sys.argv[2], int(sys.argv[3]), int(sys.argv[4])); "
         "t0 = time.perf_counter(); ev = evaluate(s, g, b); print(ev.steps / (time.perf_counter() - t0))"
     )
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
     res = subprocess.run(
-        [sys.executable, "-c", code, str(ROOT), str(n_genomes), str(n_samples)],
+        [sys.executable, "-c", code, str(ROOT), name, str(n_genomes), str(n_samples)],
         env=env,
         capture_output=True,
         text=True,
@@ -154,14 +179,14 @@ def worktree(rev: str, where: Path) -> Path:
     return path
 
 
-def compare(rev: str, repeat: int, rounds: int, as_json: bool) -> None:
+def compare(rev: str, name: str, repeat: int, rounds: int, as_json: bool) -> None:
     with tempfile.TemporaryDirectory(prefix="hevo-bench-") as tmp:
         base_src = worktree(rev, Path(tmp))
         try:
             base = cur = None
             for _ in range(rounds):  # alternate, so drift in the machine's load hits both sides alike
-                base = best_of(base, run_side(base_src, repeat))
-                cur = best_of(cur, run_side(ROOT, repeat))
+                base = best_of(base, run_side(base_src, name, repeat))
+                cur = best_of(cur, run_side(ROOT, name, repeat))
         finally:
             subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base_src)], check=False)
     ratio = {
@@ -170,10 +195,11 @@ def compare(rev: str, repeat: int, rounds: int, as_json: bool) -> None:
         "paper_generation": base["paper_generation_seconds"] / cur["paper_generation_seconds"],
     }
     if as_json:
-        print(json.dumps({"baseline": rev, "baseline_figures": base, "figures": cur, "speedup": ratio}))
+        out = {"workload": name, "baseline": rev, "baseline_figures": base, "figures": cur, "speedup": ratio}
+        print(json.dumps(out))
         return
     n = cur["threads"]
-    print(f"double T-maze workload, 5000 episodes; this checkout against {rev}, best of {rounds} x {repeat}")
+    print(f"{WORKLOADS[name][3]}; this checkout against {rev}, best of {rounds} x {repeat}")
     print(f"{'':34}{'baseline':>12}{'this':>12}{'ratio':>8}")
     rows = [
         ("robot steps/s, 1 thread", "robot_steps_per_s_1_thread", 1e-6, "M", False),
@@ -193,6 +219,7 @@ def compare(rev: str, repeat: int, rounds: int, as_json: bool) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workload", choices=sorted(WORKLOADS), default="tmaze", help="what is simulated")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     ap.add_argument("--repeat", type=int, default=3, help="evaluations per measurement; the best counts")
     ap.add_argument("--rounds", type=int, default=2, help="with --baseline: alternating rounds per side")
@@ -202,17 +229,16 @@ def main() -> None:
     if args.repeat < 1 or args.rounds < 1:
         ap.error("--repeat and --rounds must be at least 1")
     if args.measure:
-        print(json.dumps(measure(args.repeat)))
+        print(json.dumps(measure(args.workload, args.repeat)))
         return
     if args.baseline:
-        compare(args.baseline, args.repeat, args.rounds, args.json)
+        compare(args.baseline, args.workload, args.repeat, args.rounds, args.json)
         return
-    cur = measure(args.repeat)
-    py_rate = python_reference(4, 5)
+    cur = measure(args.workload, args.repeat)
+    py_rate = python_reference(args.workload, *((2, 2) if args.workload == "clean" else (4, 5)))
     rate, rate_1 = cur["robot_steps_per_s"], cur["robot_steps_per_s_1_thread"]
     result = {
-        "workload": "double T-maze, 1 e-puck, 4 IR x 7 rays + 2 light, 6-10-2 CTRNN, random genomes, "
-        "5000 episodes (100 genomes x 50 samples), <= 1000 steps",
+        "workload": WORKLOADS[args.workload][3],
         **{k: round(v) if isinstance(v, float) and k != "paper_generation_seconds" else v for k, v in cur.items()},
         "paper_generation_seconds": round(cur["paper_generation_seconds"], 3),
         "python_reference_steps_per_s": round(py_rate),
@@ -226,7 +252,7 @@ def main() -> None:
     print(f"  {rate_1 / 1e6:6.2f} M robot steps/s with 1 thread")
     print(f"  {py_rate / 1e3:6.2f} k robot steps/s, same kernel interpreted (reference path)")
     print(f"  ratio vs reference: {rate / py_rate:.0f}x")
-    print(f"  paper-scale generation (100 x 50 samples): {cur['paper_generation_seconds']:.2f} s")
+    print(f"  paper-scale generation (100 genomes x the node's samples): {cur['paper_generation_seconds']:.2f} s")
     print(
         f"  JBotEvolver, quoted (docs/simulator.md, not measured here): {JBOT_STEPS_PER_S_PER_CORE / 1e3:.0f} k "
         f"steps/s per core ({rate_1 / JBOT_STEPS_PER_S_PER_CORE:.0f}x per core)"

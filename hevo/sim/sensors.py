@@ -228,7 +228,7 @@ def light_type(sv, k0, axes, ct, st, dx, dy, d, reach, half, noise, gain_noise, 
         sv[k0 + k] = max(sv[k0 + k], v)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def room_sensors(x, y, th, spots, alive, buttons, s, p, sv, rng):
     """Two rooms (paper §7): 8 dust sensors every 45 degrees and 2 button sensors at +-30 degrees, each the
     strongest reading of the objects in its cone.  Under JBotEvolver's sensors (`jbot_sensors`) every object
