@@ -27,12 +27,14 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-# workload -> (node file, or tree file and node), genomes and samples of a measurement, its description
+# workload -> (node file, or tree file and node), genomes and samples of a measurement, genomes and samples of
+# the interpreted reference, its description
 WORKLOADS = {
     "tmaze": (
         (ROOT / "examples" / "primitives" / "solve-maze.yaml", None),
         100,
         50,
+        (4, 5),
         "double T-maze, 1 e-puck, 4 IR x 7 rays + 2 light, 6-10-2 CTRNN, random genomes, 5000 episodes "
         "(100 genomes x 50 samples), <= 1000 steps",
     ),
@@ -40,6 +42,7 @@ WORKLOADS = {
         (ROOT / "examples" / "cleaning-fig8" / "tree.yaml", "clean"),
         20,
         50,
+        (2, 2),
         "Fig. 8's Clean, 1 e-puck, 4 IR x 7 rays + 8 dust, 12-5-3 CTRNN, random genomes, 1000 episodes "
         "(20 genomes x 50 samples), <= 3000 steps",
     ),
@@ -199,7 +202,7 @@ def compare(rev: str, name: str, repeat: int, rounds: int, as_json: bool) -> Non
         print(json.dumps(out))
         return
     n = cur["threads"]
-    print(f"{WORKLOADS[name][3]}; this checkout against {rev}, best of {rounds} x {repeat}")
+    print(f"{WORKLOADS[name][4]}; this checkout against {rev}, best of {rounds} x {repeat}")
     print(f"{'':34}{'baseline':>12}{'this':>12}{'ratio':>8}")
     rows = [
         ("robot steps/s, 1 thread", "robot_steps_per_s_1_thread", 1e-6, "M", False),
@@ -235,10 +238,10 @@ def main() -> None:
         compare(args.baseline, args.workload, args.repeat, args.rounds, args.json)
         return
     cur = measure(args.workload, args.repeat)
-    py_rate = python_reference(args.workload, *((2, 2) if args.workload == "clean" else (4, 5)))
+    py_rate = python_reference(args.workload, *WORKLOADS[args.workload][3])
     rate, rate_1 = cur["robot_steps_per_s"], cur["robot_steps_per_s_1_thread"]
     result = {
-        "workload": WORKLOADS[args.workload][3],
+        "workload": WORKLOADS[args.workload][4],
         **{k: round(v) if isinstance(v, float) and k != "paper_generation_seconds" else v for k, v in cur.items()},
         "paper_generation_seconds": round(cur["paper_generation_seconds"], 3),
         "python_reference_steps_per_s": round(py_rate),
