@@ -169,7 +169,7 @@ def test_ir_input_inverts_the_table_as_the_simulator_does():
     from hevo.sim.tables import default_ir_table, raw_to_input
 
     t, inv = default_ir_table(), ir_inverse()
-    err = max(abs(ir_input(inv, r) / ONE - raw_to_input(t.distances_cm, t.avg, float(r))) for r in range(4200))
+    err = max(abs(ir_input(inv, r) / ONE - raw_to_input(t.distances_cm, t.avg_coef, float(r))) for r in range(4200))
     assert err < 1e-3
     assert ir_input(inv, 0) == 0 and ir_input(inv, 9) == 0 and ir_input(inv, 4095) == ONE
 

@@ -1,11 +1,12 @@
 """Property tests of the geometric and sensor-table primitives the kernel is built from."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hevo.sim.geometry import MISS, inverse, push_out, ray_rect
-from hevo.sim.tables import default_ir_table, raw_to_input
+from hevo.sim.tables import default_ir_table, ir_raw, ir_raw_jbot, raw_to_input
 
 coord = st.floats(-1.0, 1.0, allow_nan=False)
 size = st.floats(0.01, 0.5, allow_nan=False)
@@ -16,14 +17,45 @@ angle = st.floats(-np.pi, np.pi, allow_nan=False)
 @given(st.floats(0.0, 5000.0, allow_nan=False))
 def test_raw_to_input_is_in_unit_range(raw):
     tab = default_ir_table()
-    v = raw_to_input(tab.distances_cm, tab.avg, raw)
+    v = raw_to_input(tab.distances_cm, tab.avg_coef, raw)
     assert 0.0 <= v <= 1.0
 
 
 def test_raw_to_input_inverts_the_avg_row_at_its_points():
     tab = default_ir_table()
     for d, raw in zip(tab.distances_cm[:-2], tab.avg[:-2], strict=True):
-        assert np.isclose(raw_to_input(tab.distances_cm, tab.avg, raw), 1 - d / 12)
+        assert np.isclose(raw_to_input(tab.distances_cm, tab.avg_coef, raw), 1 - d / 12)
+
+
+def test_the_conversions_stored_slopes_give_the_tables_linear_interpolation():
+    """The compiled conversions multiply by each segment's stored slope (hevo/sim/tables.py); they must be the
+    interpolation of the measured rows, as written with divisions, to rounding."""
+    tab = default_ir_table()
+    dist, avg = tab.distances_cm, tab.avg
+    rng = np.random.default_rng(5)
+    for d in np.concatenate([rng.uniform(0.0, 12.5, 2000), dist, np.nextafter(dist, 99.0)]):
+        for r in (0, tab.ref.shape[0] - 1):
+            ref, std = tab.ref[r], tab.std[r]
+            i = min(max(int(np.searchsorted(dist, d)), 1), len(dist) - 1)  # the first distance at or beyond d
+            f = min(max((d - dist[i - 1]) / (dist[i] - dist[i - 1]), 0.0), 1.0)
+            want = ref[i - 1] + f * (ref[i] - ref[i - 1])
+            sd = np.floor(std[i - 1] + f * (std[i] - std[i - 1]))
+            assert ir_raw(dist, tab.row_coef[r], d, 0.7) == pytest.approx(want + 0.7 * sd, rel=1e-12, abs=1e-9)
+            if 0.0 < d < dist[-1]:
+                got = ir_raw_jbot(dist, tab.row_coef[r], d, 0.7)
+                assert got == pytest.approx(want + 0.7 * np.floor(std[i]), rel=1e-12, abs=1e-9)
+    for raw in np.concatenate([rng.uniform(avg[-1], avg[0], 4000), avg, np.nextafter(avg, 0.0)]):
+        want = 0.0
+        if raw >= avg[0]:
+            want = 1.0
+        elif raw > avg[-1]:
+            for i in range(1, len(dist)):
+                hi, lo = avg[i - 1], avg[i]
+                if lo <= raw <= hi:
+                    f = (hi - raw) / (hi - lo) if hi > lo else 0.0
+                    want = max(1.0 - (dist[i - 1] + f * (dist[i] - dist[i - 1])) / dist[-1], 0.0)
+                    break
+        assert raw_to_input(dist, tab.avg_coef, raw) == pytest.approx(want, rel=1e-12, abs=1e-12)
 
 
 @settings(max_examples=300, deadline=None)

@@ -195,7 +195,7 @@ class VirtualEpuck:
         x, y = self.body.position
         vals = ir_at_pose(
             float(x), float(y), float(self.body.angle), self.rects, self._ir_angles, self._ir_rows,
-            self._ir_offsets, self.table.distances_cm, self.table.avg, self.table.ref, self.table.std,
+            self._ir_offsets, self.table.distances_cm, self.table.row_coef, self.table.avg_coef,
             self.params.to_array(), self.ir_rng,
         )  # fmt: skip
         out = np.empty(8)

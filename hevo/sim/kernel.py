@@ -99,7 +99,7 @@ def run_kernel(
     phase_on_near, lights, light_start, teammate, ir_rows, ir_offsets, seeds,
     rect_door, areas, dust_events, buttons, goal_radius, goal_on_doors,
     fixed, fnodes, flinks, fparams, frates, flut, f_nh, f_no,
-    dist_cm, avg, ref, std, ldist, lref, lstd, p,
+    dist_cm, row_coef, avg_coef, ldist, lref, lstd, p,
     out_steps, out_status, out_final, out_min, out_coll, out_phase, ph_steps, ph_min, ph_valid, ph_invalid,
     out_clean, out_cross, out_doors, out_xy, traj, sens_log, leaf_log, world_log,
 ):  # fmt: skip
@@ -221,8 +221,8 @@ def run_kernel(
                 lo = cell_start[c]
                 hi = cell_start[c + 1]
             ir_sensors(
-                s, x, y, cos_t, sin_t, rects, lo, hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
-                dist_cm, avg, ref, std, ir_rows, ir_offsets, p, rng, vals, rays, near_buf, ir, rect_door, doors_open, 4,
+                s, x, y, cos_t, sin_t, rects, lo, hi, items, ray_cos, ray_sin, sens_cos, sens_sin, dist_cm,
+                row_coef, avg_coef, ir_rows, ir_offsets, p, rng, vals, rays, near_buf, ir, rect_door, doors_open, 4,
             )  # fmt: skip
             light_sensors(
                 lamps, eyes, t, x, y, th, cos_t, sin_t, lights, l0, n_l, ir, sv, rng, p, ldist, lref, lstd, cone_cos,
@@ -448,7 +448,7 @@ def simulate(
         batch.ir_rows, batch.ir_offsets, batch.seeds,
         batch.rect_door, batch.areas, batch.dust_events, batch.buttons, batch.goal_radius, batch.goal_on_doors,
         fixed is not None, *farr, f_nh, f_no,
-        tab.distances_cm, tab.avg, tab.ref, tab.std, ltab.distances_cm, ltab.ref, ltab.std, params.to_array(),
+        tab.distances_cm, tab.row_coef, tab.avg_coef, ltab.distances_cm, ltab.ref, ltab.std, params.to_array(),
         out.steps, out.status, out.final_dist, out.min_dist, out.collisions, out.phase, out.phase_steps,
         out.phase_min_dist, out.phase_valid, out.phase_invalid, out.cleaned, out.crossings, out.doors_opened,
         out.final_xy, traj, sens, leaves, world,

@@ -69,7 +69,7 @@ def directions(angles_deg):
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def ir_sensors(
     s, x, y, cos_t, sin_t, rects, cand_lo, cand_hi, items, ray_cos, ray_sin, sens_cos, sens_sin,
-    dist_cm, avg, ref, std, row_of, offsets, p, rng, vals, rays, near, out, rect_door, doors_open, n_sens,
+    dist_cm, row_coef, avg_coef, row_of, offsets, p, rng, vals, rays, near, out, rect_door, doors_open, n_sens,
 ):  # fmt: skip
     """The IR readings of the first `n_sens` sensors of `sens_cos`/`sens_sin` (the kernel's four, passed as a
     constant that the inlined loops unroll over; the virtual e-puck's eight): per ray the nearest valid hit,
@@ -134,8 +134,7 @@ def ir_sensors(
             )
             vals[r] = min(vals[r], t)
     for k in range(n_sens):
-        ref_k = ref[row_of[s, k]]
-        std_k = std[row_of[s, k]]
+        row_k = row_coef[row_of[s, k]]
         gain = 1.0 + offsets[s, k]
         v0 = k * N_RAYS
         for r in range(v0, v0 + N_RAYS):
@@ -144,8 +143,8 @@ def ir_sensors(
                 continue
             d = vals[r] * 100.0
             z = normal(rng) if noise else 0.0
-            raw = ir_raw_jbot(dist_cm, ref_k, std_k, d, z) if jbot_sensors else ir_raw(dist_cm, ref_k, std_k, d, z)
-            vals[r] = raw_to_input(dist_cm, avg, raw * gain)
+            raw = ir_raw_jbot(dist_cm, row_k, d, z) if jbot_sensors else ir_raw(dist_cm, row_k, d, z)
+            vals[r] = raw_to_input(dist_cm, avg_coef, raw * gain)
         # mean of the 4 highest of 7: insertion sort descending
         for i in range(v0 + 1, v0 + N_RAYS):
             v = vals[i]
@@ -158,9 +157,10 @@ def ir_sensors(
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def ir_at_pose(x, y, th, rects, angles_deg, rows, offsets, dist_cm, avg, ref, std, p, rng):
+def ir_at_pose(x, y, th, rects, angles_deg, rows, offsets, dist_cm, row_coef, avg_coef, p, rng):
     """The readings of IR sensors at `angles_deg` (their reference rows and gain offsets beside them) of a robot
-    at (x, y, th) among `rects`, every rectangle a candidate: the kernel's computation at one pose.  Noise, when
+    at (x, y, th) among `rects`, every rectangle a candidate, the IR table's arrays (`IRTable.distances_cm`,
+    `row_coef`, `avg_coef`) given: the kernel's computation at one pose.  Noise, when
     `p` has it on, is drawn from `rng` (hevo.sim.rng's state) sensor by sensor in the order given."""
     n = angles_deg.shape[0]
     ray_cos, ray_sin = ray_fan(p[P_IR_OPENING])
@@ -170,7 +170,7 @@ def ir_at_pose(x, y, th, rects, angles_deg, rows, offsets, dist_cm, avg, ref, st
     out = np.empty(n)
     ir_sensors(
         0, x, y, np.cos(th), np.sin(th), rects, 0, n_rects, items, ray_cos, ray_sin, sens_cos, sens_sin,
-        dist_cm, avg, ref, std, rows.reshape(1, n), offsets.reshape(1, n), p, rng, np.empty(n * N_RAYS),
+        dist_cm, row_coef, avg_coef, rows.reshape(1, n), offsets.reshape(1, n), p, rng, np.empty(n * N_RAYS),
         np.empty((6, n * N_RAYS)), np.empty(max(n_rects, 1), dtype=np.int64), out, np.zeros(max(n_rects, 1),
         dtype=np.bool_), False, n,
     )  # fmt: skip

@@ -3,12 +3,16 @@
 The IR model converts a ray's hit distance to a raw ADC value with one measured sensor's row (plus that
 row's noise), then back to a network input through the *average* row.  The same inverse conversion is what
 the robot has to compute from its calibrated readings, so it lives here once.
+
+The compiled conversions read each table segment's slope, stored with the table (`IRTable.row_coef`,
+`avg_coef`), so an interpolation is a multiply-add: the divisions it replaced were about a tenth of the IR
+step (docs/simulator.md, "Speed"), and the inverse has the form of the robot's Q12 one (hevo.controller.robot_io).
 """
 
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 from importlib import resources
 from pathlib import Path
@@ -29,6 +33,24 @@ class IRTable:
     ref: np.ndarray  # (R, K)
     std: np.ndarray  # (R, K)
     names: tuple[str, ...]  # "robot/sensor" of each reference row
+    # derived, what the compiled conversions read; entry i of a slope row is the segment from i - 1 to i
+    row_coef: np.ndarray = field(init=False, repr=False, compare=False)  # (R, 4, K): ref, its slope, std, its slope
+    avg_coef: np.ndarray = field(init=False, repr=False, compare=False)  # (3, K): avg, 1 - d[i-1]/D, dinput/draw
+
+    def __post_init__(self) -> None:
+        d, a = self.distances_cm, self.avg
+        w = np.diff(d)
+        rows = np.zeros((self.ref.shape[0], 4, d.shape[0]))
+        rows[:, 0], rows[:, 2] = self.ref, self.std
+        rows[:, 1, 1:] = np.diff(self.ref, axis=1) / w
+        rows[:, 3, 1:] = np.diff(self.std, axis=1) / w
+        inv = np.zeros((3, d.shape[0]))
+        inv[0] = a
+        inv[1, 1:] = 1.0 - d[:-1] / d[-1]
+        drop = a[:-1] - a[1:]  # the avg row falls with distance; a flat or rising segment maps to its start
+        inv[2, 1:] = np.where(drop > 0, w / d[-1] / np.where(drop > 0, drop, 1.0), 0.0)
+        object.__setattr__(self, "row_coef", rows)
+        object.__setattr__(self, "avg_coef", inv)
 
 
 class TableError(ValueError):
@@ -93,62 +115,59 @@ def default_ir_table() -> IRTable:
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def ir_raw(dist: np.ndarray, ref: np.ndarray, std: np.ndarray, d: float, z: float) -> float:
-    """Raw value at distance `d` of one reference row plus `z * floor(std)` (z a standard normal draw).
+def ir_raw(dist: np.ndarray, row: np.ndarray, d: float, z: float) -> float:
+    """Raw value at distance `d` of one reference row (`IRTable.row_coef[r]`) plus `z * floor(std)` (z a
+    standard normal draw), the std interpolated too.
 
     One table search serves both rows; the caller passes z = 0 for a noiseless reading.
     """
     n = dist.shape[0]
     if d <= dist[0]:
-        return ref[0] + z * np.floor(std[0])
+        return row[0, 0] + z * np.floor(row[2, 0])
     if d >= dist[n - 1]:
-        return ref[n - 1] + z * np.floor(std[n - 1])
+        return row[0, n - 1] + z * np.floor(row[2, n - 1])
     i = 1
     while dist[i] < d:
         i += 1
-    f = (d - dist[i - 1]) / (dist[i] - dist[i - 1])
-    sd = std[i - 1] + f * (std[i] - std[i - 1])
-    return ref[i - 1] + f * (ref[i] - ref[i - 1]) + z * np.floor(sd)
+    u = d - dist[i - 1]
+    return row[0, i - 1] + u * row[1, i] + z * np.floor(row[2, i - 1] + u * row[3, i])
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def raw_to_input(dist: np.ndarray, avg: np.ndarray, raw: float) -> float:
-    """Network input from a raw IR value: inverse interpolation in the avg row, then 1 - d'/D, D the table's
-    last distance (12 cm); at or below the avg row's value there (its floor), 0.
+def raw_to_input(dist: np.ndarray, inv: np.ndarray, raw: float) -> float:
+    """Network input from a raw IR value: inverse interpolation in the avg row (`IRTable.avg_coef`), then
+    1 - d'/D, D the table's last distance (12 cm); at or below the avg row's value there (its floor), 0.
 
     The avg row is not monotone at its far end (8.75 at 11 cm, 9.405 at 12 cm); the first segment from 0 cm
     that brackets `raw` is used, as JBotEvolver did.
     """
     n = dist.shape[0]
-    if raw <= avg[n - 1]:
+    if raw <= inv[0, n - 1]:
         return 0.0
-    if raw >= avg[0]:
+    if raw >= inv[0, 0]:
         return 1.0
     for i in range(1, n):
-        hi = avg[i - 1]
-        lo = avg[i]
-        if lo <= raw <= hi:
-            f = (hi - raw) / (hi - lo) if hi > lo else 0.0
-            d = dist[i - 1] + f * (dist[i] - dist[i - 1])
-            v = 1.0 - d / dist[n - 1]
+        hi = inv[0, i - 1]
+        if inv[0, i] <= raw <= hi:
+            v = inv[1, i] - (hi - raw) * inv[2, i]
             return v if v > 0.0 else 0.0
     return 0.0
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def ir_raw_jbot(dist: np.ndarray, ref: np.ndarray, std: np.ndarray, d: float, z: float) -> float:
+def ir_raw_jbot(dist: np.ndarray, row: np.ndarray, d: float, z: float) -> float:
     """JBotEvolver's EpuckIRSensor.distanceToSensor: 0 from the table's last distance (12 cm) on; else the row
-    interpolated, plus `z * int(std)` of the first table distance at or beyond `d` (none at 0 cm)."""
+    (`IRTable.row_coef[r]`) interpolated, plus `z * int(std)` of the first table distance at or beyond `d`
+    (none at 0 cm)."""
     n = dist.shape[0]
     if d >= dist[n - 1]:
         return 0.0
     if d <= dist[0]:
-        return ref[0]
+        return row[0, 0]
     i = 1
     while dist[i] < d:
         i += 1
-    f = (d - dist[i - 1]) / (dist[i] - dist[i - 1])
-    return ref[i - 1] + f * (ref[i] - ref[i - 1]) + z * np.floor(std[i])
+    return row[0, i - 1] + (d - dist[i - 1]) * row[1, i] + z * np.floor(row[2, i])
 
 
 @dataclass(frozen=True)
