@@ -19,12 +19,13 @@ from hevo.sim.rules import (
     room_of,
     sample_rules,
 )
-from hevo.sim.sensors import near_robot
-from hevo.sim.tables import default_light_table
+from hevo.sim.sensors import ir_at_pose, near_robot
+from hevo.sim.tables import default_ir_table, default_light_table
 from hevo.sim.world import (
     AXLE,
     COLLIDED,
     DT,
+    IR_RANGE,
     REACHED_GOAL,
     REGION_ADVANCE,
     REGION_GOAL,
@@ -38,6 +39,31 @@ from hevo.sim.world import (
 
 def rng(seed: int = 3) -> np.ndarray:
     return np.array([seed], dtype=np.uint64)
+
+
+# ---- sensors
+
+
+@pytest.mark.parametrize("gap", [0.05, IR_RANGE + 0.001])
+def test_ir_draws_noise_for_hits_only_and_reads_0_with_nothing_in_reach(gap):
+    """A wall `gap` m ahead of the body's edge: 5 cm off, the front sensors read it and draw their noise; beyond
+    the rays' range (14 cm) nothing is in reach, every sensor reads 0 and the generator is untouched (the
+    sensors return before casting a ray, hevo/sim/sensors.py)."""
+    from hevo.sim.kernel import IR_ANGLES_DEG_ARR
+
+    t = default_ir_table()
+    p = SimParams(ir_noise=True).to_array()
+    x_wall = ROBOT_RADIUS + gap
+    wall = np.array([[x_wall, -0.5, x_wall + 0.1, 0.5]])
+    n = len(IR_ANGLES_DEG_ARR)
+    state = rng()
+    got = ir_at_pose(0.0, 0.0, 0.0, wall, IR_ANGLES_DEG_ARR, np.zeros(n, np.int64), np.zeros(n), t.distances_cm,
+                     t.row_coef, t.avg_coef, p, state)  # fmt: skip
+    front = [SENSORS.index("ir_front_right"), SENSORS.index("ir_front_left")]
+    if gap < IR_RANGE:
+        assert (got[front] > 0).all() and state[0] != rng()[0]
+    else:
+        assert (got == 0).all() and state[0] == rng()[0]
 
 
 # ---- physics

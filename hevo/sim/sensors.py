@@ -82,6 +82,22 @@ def ir_sensors(
     min_cos = p[P_IR_MIN_COS]
     noise = p[P_IR_NOISE] != 0.0
     jbot_sensors = p[P_JBOT_SENSORS] != 0.0
+    # narrow phase: the rectangles within reach of any sensor (the sensors sit on the body edge)
+    reach = ir_range + ROBOT_RADIUS
+    n_near = 0
+    for c in range(cand_lo, cand_hi):
+        q = items[c]
+        if doors_open and rect_door[q]:
+            continue
+        ex = max(rects[q, 0] - x, 0.0, x - rects[q, 2])
+        ey = max(rects[q, 1] - y, 0.0, y - rects[q, 3])
+        if ex * ex + ey * ey <= reach * reach:
+            near[n_near] = q
+            n_near += 1
+    if n_near == 0:  # nothing in reach: every ray misses and reads 0, and no noise is drawn for a miss
+        for k in range(n_sens):
+            out[k] = 0.0
+        return
     n_rays = n_sens * N_RAYS
     for k in range(n_sens):
         # sensor origin on the body edge, its rays fanned about its axis
@@ -99,18 +115,6 @@ def ir_sensors(
         rays[4, q] = inverse(rays[2, q])
         rays[5, q] = inverse(rays[3, q])
         vals[q] = MISS
-    # narrow phase: the rectangles within reach of any sensor (the sensors sit on the body edge)
-    reach = ir_range + ROBOT_RADIUS
-    n_near = 0
-    for c in range(cand_lo, cand_hi):
-        q = items[c]
-        if doors_open and rect_door[q]:
-            continue
-        ex = max(rects[q, 0] - x, 0.0, x - rects[q, 2])
-        ey = max(rects[q, 1] - y, 0.0, y - rects[q, 3])
-        if ex * ex + ey * ey <= reach * reach:
-            near[n_near] = q
-            n_near += 1
     for c in range(n_near):
         q = near[c]
         x0 = rects[q, 0]
