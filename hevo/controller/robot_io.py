@@ -37,16 +37,11 @@ class IRInverse:
 
 def ir_inverse(table: IRTable | None = None) -> IRInverse:
     t = table or default_ir_table()
-    d, a = t.distances_cm, t.avg
-    d_max = d[-1]  # 12 cm: the input is 1 - d'/d_max, 0 at or below the avg row's value there
-    hi16, lo16, v0, slope = [], [], [], []
-    for i in range(1, len(d)):
-        hi, lo = a[i - 1], a[i]
-        hi16.append(round(hi * 16))
-        lo16.append(round(lo * 16))
-        v0.append(round((1.0 - d[i - 1] / d_max) * ONE))
-        s = (d[i] - d[i - 1]) / d_max * ONE / (hi - lo) if hi > lo else 0.0
-        slope.append(round(s * 65536))
+    a, start, rise = t.avg_coef  # the float conversion's segments (hevo.sim.tables.raw_to_input), quantised
+    hi16 = [round(x * 16) for x in a[:-1]]
+    lo16 = [round(x * 16) for x in a[1:]]
+    v0 = [round(x * ONE) for x in start[1:]]
+    slope = [round(x * ONE * 65536) for x in rise[1:]]
     return IRInverse(int(np.floor(a[-1])), int(np.ceil(a[0])), hi16, lo16, v0, slope)
 
 
