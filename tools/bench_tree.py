@@ -16,7 +16,12 @@ that costs nothing (a fixed forward reflex), then the IR noise off, then the IR 
 reaches a wall); the differences are the controller, the IR noise draws and the ray casts with their table
 lookups.
 
-    python tools/bench_tree.py [--json] [--repeat N] [--parts]
+`--baseline REV` measures a git worktree of REV (its hevo package, this script's workload) alternating with
+this checkout, `--rounds` times each, and prints every controller's steps per second on both sides and their
+ratio: a change to the program walk is read side by side in one invocation (tools/bench_sim.py does the same
+for the simulator).
+
+    python tools/bench_tree.py [--json] [--repeat N] [--parts] [--baseline REV [--rounds N]]
 """
 
 from __future__ import annotations
@@ -24,9 +29,15 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
+import subprocess
+import sys
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
+from bench_sim import worktree
 
 from hevo.controller.ctrnn import Layout
 from hevo.controller.preprogrammed import FollowWall, Turn
@@ -90,12 +101,61 @@ def rate(prog: Program, genomes: np.ndarray, batch, params: SimParams, repeat: i
     return best
 
 
+def run_side(src: Path, repeat: int) -> dict[str, int]:
+    """This script's `--json` figures in a fresh interpreter importing hevo from `src`."""
+    out = subprocess.run(
+        [sys.executable, str(Path(__file__).resolve()), "--json", "--repeat", str(repeat)],
+        env=dict(os.environ, PYTHONPATH=str(src)),
+        cwd=src,
+        capture_output=True,
+        text=True,
+    )
+    if out.returncode != 0:
+        sys.exit(f"bench_tree: measuring {src} failed:\n{out.stderr[-3000:]}")
+    return json.loads(out.stdout.strip().splitlines()[-1])["steps_per_s"]
+
+
+def compare(rev: str, repeat: int, rounds: int, as_json: bool) -> None:
+    root = Path(__file__).resolve().parents[1]
+    base: dict[str, int] = {}
+    cur: dict[str, int] = {}
+    with tempfile.TemporaryDirectory(prefix="hevo-bench-") as tmp:
+        base_src = worktree(rev, Path(tmp))
+        try:
+            for _ in range(rounds):  # alternate, so drift in the machine's load hits both sides alike
+                for side, src in ((base, base_src), (cur, root)):
+                    for k, v in run_side(src, repeat).items():
+                        side[k] = max(side.get(k, 0), v)
+        finally:
+            subprocess.run(["git", "-C", str(root), "worktree", "remove", "--force", str(base_src)], check=False)
+    ratio = {k: round(cur[k] / base[k], 3) for k in cur if k in base}
+    if as_json:
+        print(json.dumps({"baseline": rev, "baseline_steps_per_s": base, "steps_per_s": cur, "speedup": ratio}))
+        return
+    print(f"double T-maze, {GENOMES} genomes x {SAMPLES} samples x {STEPS} cycles; this checkout against {rev}, "
+          f"best of {rounds} x {repeat}")  # fmt: skip
+    print(f"{'':9}{'baseline':>12}{'this':>12}{'ratio':>8}{'x plain, baseline':>20}{'this':>7}")
+    for k in cur:
+        if k in base:
+            print(
+                f"  {k:7s}{base[k] / 1e6:10.2f} M{cur[k] / 1e6:10.2f} M{ratio[k]:7.2f}x"
+                f"{base[k] / base['plain']:19.2f}x{cur[k] / cur['plain']:6.2f}x"
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--parts", action="store_true", help="also where a plain step's time goes (knock-outs)")
+    ap.add_argument("--baseline", metavar="REV", help="a git revision measured side by side with this checkout")
+    ap.add_argument("--rounds", type=int, default=2, help="with --baseline: alternating rounds per side")
     args = ap.parse_args()
+    if args.repeat < 1 or args.rounds < 1:
+        ap.error("--repeat and --rounds must be at least 1")
+    if args.baseline:
+        compare(args.baseline, args.repeat, args.rounds, args.json)
+        return
     rng = np.random.default_rng(0)
     task = SolveMaze()
     batch = task.samples([keyed(0, 0, k) for k in range(SAMPLES)], [k % 4 for k in range(SAMPLES)])
