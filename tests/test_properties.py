@@ -85,3 +85,16 @@ def test_push_out_leaves_the_disc_outside(x, y, x0, y0, w, h):
     assert np.hypot(nx - cx, ny - cy) >= r - 1e-9
     if not touched:
         assert (nx, ny) == (x, y)
+
+
+def test_raw_to_input_never_falls_as_the_raw_value_rises():
+    """hevo/sim/sensors.py converts only the 4 highest raw values of a sensor's 7 rays: the 4 highest inputs
+    only if the conversion is monotone, checked densely and across every segment's ends.  At an end the two
+    segments' formulas may round apart by one unit in the last place (1.1e-16 at 4 cm), so the reading can
+    differ from converting all seven first by that much, and only when two rays straddle the end."""
+    tab = default_ir_table()
+    avg = tab.avg
+    ends = np.concatenate([avg, np.nextafter(avg, 0.0), np.nextafter(avg, 1e9)])
+    raws = np.sort(np.concatenate([np.linspace(-10.0, avg.max() + 100.0, 200_001), ends]))
+    v = np.array([raw_to_input(tab.distances_cm, tab.avg_coef, r) for r in raws])
+    assert np.diff(v).min() >= -2e-16

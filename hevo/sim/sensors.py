@@ -143,13 +143,15 @@ def ir_sensors(
         v0 = k * N_RAYS
         for r in range(v0, v0 + N_RAYS):
             if vals[r] > ir_range:
-                vals[r] = 0.0
+                vals[r] = -np.inf  # a miss: below every raw value, read as 0
                 continue
             d = vals[r] * 100.0
             z = normal(rng) if noise else 0.0
             raw = ir_raw_jbot(dist_cm, row_k, d, z) if jbot_sensors else ir_raw(dist_cm, row_k, d, z)
-            vals[r] = raw_to_input(dist_cm, avg_coef, raw * gain)
-        # mean of the 4 highest of 7: insertion sort descending
+            vals[r] = raw * gain
+        # the mean of the 4 highest inputs of 7: raw_to_input never falls as the raw value rises (but by rounding
+        # at a segment's end), so they are the inputs of the 4 highest raw values (insertion sort descending), and
+        # only those 4 are converted
         for i in range(v0 + 1, v0 + N_RAYS):
             v = vals[i]
             j = i - 1
@@ -157,7 +159,10 @@ def ir_sensors(
                 vals[j + 1] = vals[j]
                 j -= 1
             vals[j + 1] = v
-        out[k] = 0.25 * (vals[v0] + vals[v0 + 1] + vals[v0 + 2] + vals[v0 + 3])
+        acc = 0.0
+        for r in range(v0, v0 + 4):
+            acc += raw_to_input(dist_cm, avg_coef, vals[r])
+        out[k] = 0.25 * acc
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
