@@ -24,6 +24,8 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -123,19 +125,23 @@ def measure(name: str, repeat: int) -> dict:
     }
 
 
-def run_side(src: Path, name: str, repeat: int) -> dict:
-    """`measure` in a fresh interpreter importing hevo from `src`."""
-    env = dict(os.environ, PYTHONPATH=str(src))
+def json_in(src: Path, script: str, *args: str) -> dict:
+    """The JSON object `script` prints last, run in a fresh interpreter importing hevo from `src`."""
     out = subprocess.run(
-        [sys.executable, str(Path(__file__).resolve()), "--measure", "--workload", name, "--repeat", str(repeat)],
-        env=env,
+        [sys.executable, script, *args],
+        env=dict(os.environ, PYTHONPATH=str(src)),
         cwd=src,
         capture_output=True,
         text=True,
     )
     if out.returncode != 0:
-        sys.exit(f"bench_sim: measuring {src} failed:\n{out.stderr[-3000:]}")
+        sys.exit(f"{Path(script).stem}: measuring {src} failed:\n{out.stderr[-3000:]}")
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def run_side(src: Path, name: str, repeat: int) -> dict:
+    """`measure` in a fresh interpreter importing hevo from `src`."""
+    return json_in(src, str(Path(__file__).resolve()), "--measure", "--workload", name, "--repeat", str(repeat))
 
 
 def best_of(a: dict | None, b: dict) -> dict:
@@ -167,6 +173,17 @@ def python_reference(name: str, n_genomes: int, n_samples: int) -> float:
     return float(res.stdout.strip().splitlines()[-1])
 
 
+@contextmanager
+def baseline_checkout(rev: str) -> Iterator[Path]:
+    """A git worktree of `rev` in a temporary directory, removed afterwards."""
+    with tempfile.TemporaryDirectory(prefix="hevo-bench-") as tmp:
+        path = worktree(rev, Path(tmp))
+        try:
+            yield path
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(path)], check=False)
+
+
 def worktree(rev: str, where: Path) -> Path:
     path = where / "baseline"
     res = subprocess.run(
@@ -183,15 +200,11 @@ def worktree(rev: str, where: Path) -> Path:
 
 
 def compare(rev: str, name: str, repeat: int, rounds: int, as_json: bool) -> None:
-    with tempfile.TemporaryDirectory(prefix="hevo-bench-") as tmp:
-        base_src = worktree(rev, Path(tmp))
-        try:
-            base = cur = None
-            for _ in range(rounds):  # alternate, so drift in the machine's load hits both sides alike
-                base = best_of(base, run_side(base_src, name, repeat))
-                cur = best_of(cur, run_side(ROOT, name, repeat))
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base_src)], check=False)
+    with baseline_checkout(rev) as base_src:
+        base = cur = None
+        for _ in range(rounds):  # alternate, so drift in the machine's load hits both sides alike
+            base = best_of(base, run_side(base_src, name, repeat))
+            cur = best_of(cur, run_side(ROOT, name, repeat))
     ratio = {
         "robot_steps_per_s_1_thread": cur["robot_steps_per_s_1_thread"] / base["robot_steps_per_s_1_thread"],
         "robot_steps_per_s": cur["robot_steps_per_s"] / base["robot_steps_per_s"],

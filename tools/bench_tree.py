@@ -29,15 +29,11 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import os
-import subprocess
-import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
-from bench_sim import worktree
+from bench_sim import baseline_checkout, json_in
 
 from hevo.controller.ctrnn import Layout
 from hevo.controller.preprogrammed import FollowWall, Turn
@@ -101,33 +97,16 @@ def rate(prog: Program, genomes: np.ndarray, batch, params: SimParams, repeat: i
     return best
 
 
-def run_side(src: Path, repeat: int) -> dict[str, int]:
-    """This script's `--json` figures in a fresh interpreter importing hevo from `src`."""
-    out = subprocess.run(
-        [sys.executable, str(Path(__file__).resolve()), "--json", "--repeat", str(repeat)],
-        env=dict(os.environ, PYTHONPATH=str(src)),
-        cwd=src,
-        capture_output=True,
-        text=True,
-    )
-    if out.returncode != 0:
-        sys.exit(f"bench_tree: measuring {src} failed:\n{out.stderr[-3000:]}")
-    return json.loads(out.stdout.strip().splitlines()[-1])["steps_per_s"]
-
-
 def compare(rev: str, repeat: int, rounds: int, as_json: bool) -> None:
     root = Path(__file__).resolve().parents[1]
     base: dict[str, int] = {}
     cur: dict[str, int] = {}
-    with tempfile.TemporaryDirectory(prefix="hevo-bench-") as tmp:
-        base_src = worktree(rev, Path(tmp))
-        try:
-            for _ in range(rounds):  # alternate, so drift in the machine's load hits both sides alike
-                for side, src in ((base, base_src), (cur, root)):
-                    for k, v in run_side(src, repeat).items():
-                        side[k] = max(side.get(k, 0), v)
-        finally:
-            subprocess.run(["git", "-C", str(root), "worktree", "remove", "--force", str(base_src)], check=False)
+    with baseline_checkout(rev) as base_src:
+        for _ in range(rounds):  # alternate, so drift in the machine's load hits both sides alike
+            for side, src in ((base, base_src), (cur, root)):
+                figures = json_in(src, str(Path(__file__).resolve()), "--json", "--repeat", str(repeat))
+                for k, v in figures["steps_per_s"].items():
+                    side[k] = max(side.get(k, 0), v)
     ratio = {k: round(cur[k] / base[k], 3) for k in cur if k in base}
     if as_json:
         print(json.dumps({"baseline": rev, "baseline_steps_per_s": base, "steps_per_s": cur, "speedup": ratio}))
