@@ -161,6 +161,9 @@ CLAIMS = (
           "mean ≤ 10 %", judge_mean(0.0, baseline=True)),
     Claim("Figs. 8-9: cleaning (§7.1)", "cleaning-fig8", "main", "28 ± 8 spots (mean of runs), 2.86 crossings",
           "≥ 28 spots and ≥ 2.86 crossings", judge_cleaning),
+    Claim("Figs. 8-9: cleaning, a press charged its one cycle as in JBotEvolver's evolution (a deviation)",
+          "cleaning-fig8-free-press", "main", "28 ± 8 spots (mean of runs), 2.86 crossings",
+          "≥ 28 spots and ≥ 2.86 crossings", judge_cleaning),
 )  # fmt: skip
 
 
