@@ -9,7 +9,8 @@ collisions so every controller does the same number of steps) run with
                arbitrators over three 4-10-2 primitives each (random genomes everywhere)
 
 and prints robot steps per second and each hierarchy's throughput as a ratio of the plain one, measured in
-this run.  The issue's target: hybrid within 2x of plain (ratio >= 0.5).
+this run.  Targets: the hierarchy issue's, hybrid within 2x of plain (ratio >= 0.5); the speed issue's,
+hybrid and rescue shape both >= 0.9x of plain.
 
 `--parts` also prints where a plain step's time goes, by knocking parts out of the same run: a controller
 that costs nothing (a fixed forward reflex), then the IR noise off, then the IR range cut to 0.1 mm (no ray
