@@ -15,6 +15,7 @@ import numba as nb
 import numpy as np
 
 from hevo.sim.jitopts import FASTMATH
+from hevo.sim.jitopts import unsigned as _u
 
 GENE_MIN = -10.0
 GENE_MAX = 10.0
@@ -62,51 +63,57 @@ def sigmoid(x: float) -> float:
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def ctrnn_reset(genome, a, b, c, rate, y, z, o, keep_outputs):
-    """State to zero; `rate` = 0.2/tau per hidden neuron; `z` = sigma(y + b_h) of the current state.
+def ctrnn_reset(params, p0, fs, f, a, b, c, keep_outputs):
+    """State to zero; rate = 0.2/tau per hidden neuron; z = sigma(y + b_h) of the current state.
 
+    The genome is params[p0:], the state fs[f : f + 3B + C]: rate, y, z, o (see ctrnn_step).
     `keep_outputs`: the output accumulators keep their values, as JBotEvolver's CTRNNMultilayer.reset() zeroes
     only the hidden states (a re-selected child under jbot_compat; a sample always starts from zero)."""
-    hb = a * b + b * b
+    hb = p0 + a * b + b * b
     for i in range(b):
-        tau = 10.0 ** (-1.0 + 2.5 * (genome[hb + b + i] + 10.0) / 20.0)
-        rate[i] = EULER_STEP / tau
-        y[i] = 0.0
-        z[i] = sigmoid(genome[hb + i])
+        tau = 10.0 ** (-1.0 + 2.5 * (params[_u(hb + b + i)] + 10.0) / 20.0)
+        fs[_u(f + i)] = EULER_STEP / tau
+        fs[_u(f + b + i)] = 0.0
+        fs[_u(f + 2 * b + i)] = sigmoid(params[_u(hb + i)])
     if not keep_outputs:
         for k in range(c):
-            o[k] = 0.0
+            fs[_u(f + 3 * b + k)] = 0.0
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def ctrnn_step(genome, a, b, c, rate, y, z, o, inputs, jbot_compat):
+def ctrnn_step(params, p0, fs, f, inputs, a, b, c, jbot_compat):
     """One Euler step of 0.2: hidden deltas from the old states, then outputs from the new ones.
 
-    `z` carries sigma(y + b_h) between steps, so each step evaluates the hidden sigmoids once.
+    The genome is params[p0:] and the state fs[f:]: the rates 0.2/tau, the hidden states y, z = sigma(y + b_h)
+    (carried between steps, so each step evaluates the hidden sigmoids once) and the output accumulators o,
+    B, B, B and C values.  Offsets rather than slices because each slice costs two atomic reference counts,
+    and unsigned indices because a signed one is wrapped round when negative, which turns the vectorised
+    loops into gathers (docs/simulator.md, "Where a step goes").
     """
-    whh = a * b
+    whh = p0 + a * b
     hb = whh + b * b
     who = hb + 2 * b
     ob = who + c * b
+    y, z, o = f + b, f + 2 * b, f + 3 * b
     for i in range(b):
-        acc = -y[i]
-        base = i * a
+        acc = -fs[_u(y + i)]
+        base = p0 + i * a
         for j in range(a):
-            acc += genome[base + j] * inputs[j]
+            acc += params[_u(base + j)] * inputs[_u(j)]
         base = whh + i * b
         for j in range(b):
-            acc += genome[base + j] * z[j]
-        y[i] += rate[i] * acc
+            acc += params[_u(base + j)] * fs[_u(z + j)]
+        fs[_u(y + i)] += fs[_u(f + i)] * acc
     for i in range(b):
-        z[i] = sigmoid(y[i] + genome[hb + i])
+        fs[_u(z + i)] = sigmoid(fs[_u(y + i)] + params[_u(hb + i)])
     for k in range(c):
-        acc = genome[ob + k]
+        acc = params[_u(ob + k)]
         if jbot_compat:
-            acc += o[k]
+            acc += fs[_u(o + k)]
         base = who + k * b
         for j in range(b):
-            acc += genome[base + j] * z[j]
-        o[k] = sigmoid(acc)
+            acc += params[_u(base + j)] * fs[_u(z + j)]
+        fs[_u(o + k)] = sigmoid(acc)
 
 
 class CTRNN:
@@ -119,26 +126,17 @@ class CTRNN:
         self.genome = np.ascontiguousarray(genome, dtype=np.float64)
         self.jbot_compat = jbot_compat
         b, c = layout.hidden, layout.outputs
-        self.rate, self.y, self.z, self.o = np.zeros(b), np.zeros(b), np.zeros(b), np.zeros(c)
+        self.state = np.zeros(3 * b + c)  # rate, y, z, o: the kernels' layout (ctrnn_step)
+        self.rate, self.y, self.z = (self.state[k * b : (k + 1) * b] for k in range(3))
+        self.o = self.state[3 * b :]
         self.reset()
 
     def reset(self) -> None:
         lo = self.layout
-        ctrnn_reset(self.genome, lo.inputs, lo.hidden, lo.outputs, self.rate, self.y, self.z, self.o, False)
+        ctrnn_reset(self.genome, 0, self.state, 0, lo.inputs, lo.hidden, lo.outputs, False)
 
     def step(self, inputs: np.ndarray) -> np.ndarray:
         lo = self.layout
         x = np.ascontiguousarray(inputs, dtype=np.float64)
-        ctrnn_step(
-            self.genome,
-            lo.inputs,
-            lo.hidden,
-            lo.outputs,
-            self.rate,
-            self.y,
-            self.z,
-            self.o,
-            x,
-            self.jbot_compat,
-        )
+        ctrnn_step(self.genome, 0, self.state, 0, x, lo.inputs, lo.hidden, lo.outputs, self.jbot_compat)
         return self.o.copy()

@@ -21,6 +21,7 @@ import numba as nb
 import numpy as np
 
 from hevo.sim.jitopts import FASTMATH
+from hevo.sim.jitopts import unsigned as _u
 
 HEADER, NODE_RECORD, LINK_RECORD = 2, 4, 2
 
@@ -73,26 +74,29 @@ def empty_vector(outputs: int, hidden: int, max_links: int) -> np.ndarray:
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def neat_reset(values):
-    for i in range(values.shape[0]):
-        values[i] = 0.0
+def neat_reset(fs, f, m):
+    for i in range(m):
+        fs[_u(f + i)] = 0.0
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-def neat_step(g, a, c, h, prev, new, inputs):
-    """One activation; `prev` and `new` hold A + C + H slot values each, the outputs end in prev[A : A + C]."""
+def neat_step(params, p0, fs, f, inputs, a, c, h):
+    """One activation of the network params[p0:]; fs[f:] holds the previous and the new slot values, A + C + H
+    each, the outputs ending in the previous ones' [A : A + C].  Offsets, not slices: see ctrnn_step."""
+    m = a + c + h
+    new = f + m
     for i in range(a):
-        prev[i] = inputs[i]
-    n_eval = int(g[0])
-    q = HEADER + NODE_RECORD * (c + h)
+        fs[_u(f + i)] = inputs[_u(i)]
+    n_eval = int(params[_u(p0)])
+    q = p0 + HEADER + NODE_RECORD * (c + h)
     for e in range(n_eval):
-        r = HEADER + NODE_RECORD * e
+        r = p0 + HEADER + NODE_RECORD * e
         s = 0.0
-        for _ in range(int(g[r + 3])):
-            s += prev[int(g[q])] * g[q + 1]
+        for _ in range(int(params[_u(r + 3)])):
+            s += fs[_u(f + int(params[_u(q)]))] * params[_u(q + 1)]
             q += LINK_RECORD
-        z = min(max(5.0 * (g[r + 1] + g[r + 2] * s), -60.0), 60.0)
-        new[int(g[r])] = 1.0 / (1.0 + np.exp(-z))
+        z = min(max(5.0 * (params[_u(r + 1)] + params[_u(r + 2)] * s), -60.0), 60.0)
+        fs[_u(new + int(params[_u(r)]))] = 1.0 / (1.0 + np.exp(-z))
     for e in range(n_eval):
-        k = int(g[HEADER + NODE_RECORD * e])
-        prev[k] = new[k]
+        k = int(params[_u(p0 + HEADER + NODE_RECORD * e)])
+        fs[_u(f + k)] = fs[_u(new + k)]

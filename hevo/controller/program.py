@@ -315,20 +315,9 @@ def _reset_node(nodes, params, n, fs, ist, keep_outputs):
     p0 = nodes[n, K_PARAM]
     f = nodes[n, K_FSTATE]
     if nodes[n, K_NET] == NET_NEAT:
-        neat_reset(fs[f : f + 2 * (a + b + c)])
+        neat_reset(fs, f, 2 * (a + b + c))
     else:
-        g = params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
-        ctrnn_reset(
-            g,
-            a,
-            b,
-            c,
-            fs[f : f + b],
-            fs[f + b : f + 2 * b],
-            fs[f + 2 * b : f + 3 * b],
-            fs[f + 3 * b : f + 3 * b + c],
-            keep_outputs,
-        )
+        ctrnn_reset(params, p0, fs, f, a, b, c, keep_outputs)
     if k == KIND_ARBITRATOR:
         ist[nodes[n, K_ISTATE]] = -1
 
@@ -364,14 +353,9 @@ def _step_network(nodes, links, params, n, fs, sv, xin, jbot):
     p0 = nodes[n, K_PARAM]
     f = nodes[n, K_FSTATE]
     if nodes[n, K_NET] == NET_NEAT:
-        m = a + c + b
-        neat_step(params[p0:], a, c, b, fs[f : f + m], fs[f + m : f + 2 * m], xin[:a])
+        neat_step(params, p0, fs, f, xin, a, c, b)
         return
-    g = params[p0 : p0 + (a + 1) * b + b * b + (b + 1) * c + b]
-    ctrnn_step(
-        g, a, b, c, fs[f : f + b], fs[f + b : f + 2 * b], fs[f + 2 * b : f + 3 * b],
-        fs[f + 3 * b : f + 3 * b + c], xin[:a], jbot,
-    )  # fmt: skip
+    ctrnn_step(params, p0, fs, f, xin, a, b, c, jbot)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)

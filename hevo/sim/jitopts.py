@@ -14,6 +14,7 @@ import os
 from pathlib import Path
 
 import numba
+import numpy as np
 
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
@@ -53,3 +54,10 @@ def _use_hashed_cache() -> None:
 
 
 _use_hashed_cache()
+
+
+@numba.njit(inline="always")
+def unsigned(i: int) -> np.uint64:
+    """An array index known to be non-negative.  Numba wraps a signed index round when it is negative; in a
+    loop the vectoriser then loads through gathers, where an unsigned index gives it plain vector loads."""
+    return np.uint64(i)
