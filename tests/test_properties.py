@@ -40,9 +40,9 @@ def test_the_conversions_stored_slopes_give_the_tables_linear_interpolation():
             f = min(max((d - dist[i - 1]) / (dist[i] - dist[i - 1]), 0.0), 1.0)
             want = ref[i - 1] + f * (ref[i] - ref[i - 1])
             sd = np.floor(std[i - 1] + f * (std[i] - std[i - 1]))
-            assert ir_raw(dist, tab.row_coef[r], d, 0.7) == pytest.approx(want + 0.7 * sd, rel=1e-12, abs=1e-9)
+            assert ir_raw(dist, tab.row_coef, r, d, 0.7) == pytest.approx(want + 0.7 * sd, rel=1e-12, abs=1e-9)
             if 0.0 < d < dist[-1]:
-                got = ir_raw_jbot(dist, tab.row_coef[r], d, 0.7)
+                got = ir_raw_jbot(dist, tab.row_coef, r, d, 0.7)
                 assert got == pytest.approx(want + 0.7 * np.floor(std[i]), rel=1e-12, abs=1e-9)
     for raw in np.concatenate([rng.uniform(avg[-1], avg[0], 4000), avg, np.nextafter(avg, 0.0)]):
         want = 0.0

@@ -188,12 +188,12 @@ def test_ir_noise_comes_from_the_upper_brackets_integer_std():
     from hevo.sim.tables import default_ir_table, ir_raw_jbot
 
     t = default_ir_table()
-    row, ref, std = t.row_coef[0], t.ref[0], t.std[0]
+    coef, ref, std = t.row_coef, t.ref[0], t.std[0]
     d = 2.5  # between 2 and 3 cm: the 3 cm point's std, truncated
-    base = ir_raw_jbot(t.distances_cm, row, d, 0.0)
-    assert ir_raw_jbot(t.distances_cm, row, d, 1.0) - base == pytest.approx(np.floor(std[5]))
-    assert ir_raw_jbot(t.distances_cm, row, 0.0, 1.0) == ref[0]  # at 0 cm: no noise
-    assert ir_raw_jbot(t.distances_cm, row, 12.0, 1.0) == 0.0
+    base = ir_raw_jbot(t.distances_cm, coef, 0, d, 0.0)
+    assert ir_raw_jbot(t.distances_cm, coef, 0, d, 1.0) - base == pytest.approx(np.floor(std[5]))
+    assert ir_raw_jbot(t.distances_cm, coef, 0, 0.0, 1.0) == ref[0]  # at 0 cm: no noise
+    assert ir_raw_jbot(t.distances_cm, coef, 0, 12.0, 1.0) == 0.0
 
 
 @pytest.mark.parametrize(("d_cm", "expected"), [(0.0, 1.0), (5.0, 1.0), (11.0, 1.0), (12.0, 1 - 12 / 13),

@@ -80,7 +80,7 @@ def ctrnn_reset(params, p0, fs, f, a, b, c, keep_outputs):
             fs[_u(f + 3 * b + k)] = 0.0
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def ctrnn_step(params, p0, fs, f, inputs, a, b, c, jbot_compat):
     """One Euler step of 0.2: hidden deltas from the old states, then outputs from the new ones.
 

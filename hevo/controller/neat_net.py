@@ -20,7 +20,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from hevo.sim.jitopts import FASTMATH
+from hevo.sim.jitopts import FASTMATH, fmax, fmin
 from hevo.sim.jitopts import unsigned as _u
 
 HEADER, NODE_RECORD, LINK_RECORD = 2, 4, 2
@@ -79,7 +79,7 @@ def neat_reset(fs, f, m):
         fs[_u(f + i)] = 0.0
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def neat_step(params, p0, fs, f, inputs, a, c, h):
     """One activation of the network params[p0:]; fs[f:] holds the previous and the new slot values, A + C + H
     each, the outputs ending in the previous ones' [A : A + C].  Offsets, not slices: see ctrnn_step."""
@@ -95,7 +95,7 @@ def neat_step(params, p0, fs, f, inputs, a, c, h):
         for _ in range(int(params[_u(r + 3)])):
             s += fs[_u(f + int(params[_u(q)]))] * params[_u(q + 1)]
             q += LINK_RECORD
-        z = min(max(5.0 * (params[_u(r + 1)] + params[_u(r + 2)] * s), -60.0), 60.0)
+        z = fmin(fmax(5.0 * (params[_u(r + 1)] + params[_u(r + 2)] * s), -60.0), 60.0)
         fs[_u(new + int(params[_u(r)]))] = 1.0 / (1.0 + np.exp(-z))
     for e in range(n_eval):
         k = int(params[_u(p0 + HEADER + NODE_RECORD * e)])

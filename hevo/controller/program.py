@@ -35,7 +35,7 @@ import numpy as np
 
 from hevo.controller.ctrnn import Layout, ctrnn_reset, ctrnn_step
 from hevo.controller.neat_net import neat_reset, neat_step, state_length, vector_length
-from hevo.sim.jitopts import FASTMATH
+from hevo.sim.jitopts import FASTMATH, fmax, fmin
 
 # node kinds
 KIND_PRIMITIVE, KIND_ARBITRATOR, KIND_PREPROGRAMMED = 0, 1, 2
@@ -379,8 +379,8 @@ def _step_preprogrammed(nodes, links, params, n, fs, ist, sv, wheels):
             x = sv[links[i0 + j]]
             wl += params[p0 + 2 + j] * x
             wr += params[p0 + 2 + a + j] * x
-        wheels[0] = min(max(wl, 0.0), 1.0)
-        wheels[1] = min(max(wr, 0.0), 1.0)
+        wheels[0] = fmin(fmax(wl, 0.0), 1.0)
+        wheels[1] = fmin(fmax(wr, 0.0), 1.0)
         return
     if nodes[n, K_PP] == PP_OFFLINE:  # params: duration in cycles, reach; the kernel applies the end result
         wheels[0] = 0.5

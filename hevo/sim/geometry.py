@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 
-from hevo.sim.jitopts import FASTMATH
+from hevo.sim.jitopts import FASTMATH, fmax, fmin
 
 GRID_CELL = 0.1  # m
 
@@ -39,10 +39,10 @@ def _build_grid(rects, rect_start, cell, pad):
     for s in range(s_count):
         lo_x, lo_y, hi_x, hi_y = 1e300, 1e300, -1e300, -1e300
         for r in range(rect_start[s], rect_start[s + 1]):
-            lo_x = min(lo_x, rects[r, 0])
-            lo_y = min(lo_y, rects[r, 1])
-            hi_x = max(hi_x, rects[r, 2])
-            hi_y = max(hi_y, rects[r, 3])
+            lo_x = fmin(lo_x, rects[r, 0])
+            lo_y = fmin(lo_y, rects[r, 1])
+            hi_x = fmax(hi_x, rects[r, 2])
+            hi_y = fmax(hi_y, rects[r, 3])
         if lo_x > hi_x:  # no rectangles
             lo_x, lo_y, hi_x, hi_y = 0.0, 0.0, 0.0, 0.0
         origin[s, 0] = lo_x - pad
@@ -61,10 +61,10 @@ def _build_grid(rects, rect_start, cell, pad):
         for s in range(s_count):
             nx, ny = shape[s, 0], shape[s, 1]
             for r in range(rect_start[s], rect_start[s + 1]):
-                i0 = max(0, int(np.floor((rects[r, 0] - pad - origin[s, 0]) / cell)))
-                j0 = max(0, int(np.floor((rects[r, 1] - pad - origin[s, 1]) / cell)))
-                i1 = min(nx - 1, int(np.floor((rects[r, 2] + pad - origin[s, 0]) / cell)))
-                j1 = min(ny - 1, int(np.floor((rects[r, 3] + pad - origin[s, 1]) / cell)))
+                i0 = fmax(0, int(np.floor((rects[r, 0] - pad - origin[s, 0]) / cell)))
+                j0 = fmax(0, int(np.floor((rects[r, 1] - pad - origin[s, 1]) / cell)))
+                i1 = fmin(nx - 1, int(np.floor((rects[r, 2] + pad - origin[s, 0]) / cell)))
+                j1 = fmin(ny - 1, int(np.floor((rects[r, 3] + pad - origin[s, 1]) / cell)))
                 for j in range(j0, j1 + 1):
                     for i in range(i0, i1 + 1):
                         c = cell_base[s] + j * nx + i
@@ -118,16 +118,16 @@ def ray_rect(ox, oy, dx, dy, idx, idy, length, x0, y0, x1, y1, min_cos):
     """
     ta = (x0 - ox) * idx
     tb = (x1 - ox) * idx
-    txn = min(ta, tb)
-    txx = max(ta, tb)
+    txn = fmin(ta, tb)
+    txx = fmax(ta, tb)
     ta = (y0 - oy) * idy
     tb = (y1 - oy) * idy
-    tyn = min(ta, tb)
-    tyx = max(ta, tb)
+    tyn = fmin(ta, tb)
+    tyx = fmax(ta, tb)
     y_face = tyn > txn
     t_enter = tyn if y_face else txn
     enter_cos = abs(dy) if y_face else abs(dx)
-    t_exit = min(txx, tyx)
+    t_exit = fmin(txx, tyx)
     hit = (t_enter <= t_exit) & (t_enter >= 0.0) & (t_enter <= length) & (enter_cos >= min_cos)
     inside = (ox >= x0) & (ox <= x1) & (oy >= y0) & (oy <= y1)
     return 0.0 if inside else (t_enter if hit else MISS)
@@ -136,8 +136,8 @@ def ray_rect(ox, oy, dx, dy, idx, idy, length, x0, y0, x1, y1, min_cos):
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def push_out(x, y, radius, x0, y0, x1, y1):
     """Move a disc out of a rectangle. Returns (x, y, touched)."""
-    cx = min(max(x, x0), x1)
-    cy = min(max(y, y0), y1)
+    cx = fmin(fmax(x, x0), x1)
+    cy = fmin(fmax(y, y0), y1)
     ddx = x - cx
     ddy = y - cy
     d2 = ddx * ddx + ddy * ddy
@@ -152,7 +152,7 @@ def push_out(x, y, radius, x0, y0, x1, y1):
     right = x1 - x
     down = y - y0
     up = y1 - y
-    m = min(left, right, down, up)
+    m = fmin(fmin(fmin(left, right), down), up)
     if m == left:
         return x0 - radius, y, True
     if m == right:

@@ -61,3 +61,17 @@ def unsigned(i: int) -> np.uint64:
     """An array index known to be non-negative.  Numba wraps a signed index round when it is negative; in a
     loop the vectoriser then loads through gathers, where an unsigned index gives it plain vector loads."""
     return np.uint64(i)
+
+
+@numba.njit(inline="always")
+def fmin(a, b):
+    """Python's min(a, b), the same select (b if b < a else a), inlined.  Numba compiles the builtin min and max
+    as calls to a separate function: in the IR step's loop over rays that was a call per ray and rectangle,
+    which kept the loop from vectorising (docs/simulator.md, "Where a step goes")."""
+    return b if b < a else a
+
+
+@numba.njit(inline="always")
+def fmax(a, b):
+    """Python's max(a, b) (b if b > a else a), inlined: see fmin."""
+    return b if b > a else a

@@ -35,7 +35,7 @@ from hevo.controller.program import (
     program_step,
 )
 from hevo.sim.geometry import GRID_CELL, grid_cell
-from hevo.sim.jitopts import FASTMATH
+from hevo.sim.jitopts import FASTMATH, fmax, fmin
 from hevo.sim.light import draw_light_rows, light_sensors, new_light_state
 from hevo.sim.outcomes import Outcomes, Recording
 from hevo.sim.params import (
@@ -85,7 +85,7 @@ def log_world(world_log, e, t, doors_open, spots, alive):
     """What a recording shows of the two rooms at cycle t: the doors open (1) or not, each dust slot's spot
     (NaN when the slot is empty)."""
     world_log[e, t, 0] = 1.0 if doors_open else 0.0
-    for q in range(min(alive.shape[0], (world_log.shape[2] - 1) // 2)):
+    for q in range(fmin(alive.shape[0], (world_log.shape[2] - 1) // 2)):
         world_log[e, t, 1 + 2 * q] = spots[q, 0] if alive[q] else np.nan
         world_log[e, t, 2 + 2 * q] = spots[q, 1] if alive[q] else np.nan
 
@@ -128,7 +128,7 @@ def run_kernel(
     n_rec = traj.shape[0]
     max_cand = 1
     for c in range(cell_start.shape[0] - 1):
-        max_cand = max(max_cand, cell_start[c + 1] - cell_start[c])
+        max_cand = fmax(max_cand, cell_start[c + 1] - cell_start[c])
 
     for e in nb.prange(ep_genome.shape[0]):
         s = ep_sample[e]
@@ -190,13 +190,13 @@ def run_kernel(
         for q in range(ph_min.shape[1]):
             ph_min[e, q] = np.nan
         # two rooms: dust spots, doors, crossings
-        spots = np.zeros((max(dust_max, 1), 2))
-        alive = np.zeros(max(dust_max, 1), dtype=np.bool_)
+        spots = np.zeros((fmax(dust_max, 1), 2))
+        alive = np.zeros(fmax(dust_max, 1), dtype=np.bool_)
         has_dust = not np.isnan(dust_events[s, 0, 0])
         two_rooms = not np.isnan(areas[s, 0, 0])
         has_buttons = not np.isnan(buttons[s, 0, 0])
         next_event = 0
-        room_ring = np.zeros((max(room_lag, 1), 10))
+        room_ring = np.zeros((fmax(room_lag, 1), 10))
         n_room = 0
         door_timer = 0
         last_room = -1
@@ -283,12 +283,12 @@ def run_kernel(
                 p0 = nodes[leaf, K_PARAM]
                 if nodes[leaf, K_DIRECT] != 0:  # JBotEvolver's: closed doors only, from the room, timed after
                     beside = sv[IR_RIGHT] > 0.0 or sv[IR_LEFT] > 0.0
-                    skip = max(int(prm[p0 + 2] if beside else prm[p0]) - 1, 0)
+                    skip = fmax(int(prm[p0 + 2] if beside else prm[p0]) - 1, 0)
                     opened = door_timer == 0 and press_button(buttons, s, x, y, prm[p0 + 1], True)
                     if opened:
                         door_timer = int(p[P_DOOR_OPEN]) + 1 + skip
                 else:  # hevo 0.1's: any press in reach (re)opens them
-                    skip = max(int(prm[p0]) - 1, 0)
+                    skip = fmax(int(prm[p0]) - 1, 0)
                     opened = press_button(buttons, s, x, y, prm[p0 + 1], False)
                     if opened:
                         door_timer = int(p[P_DOOR_OPEN]) + 1
@@ -302,7 +302,7 @@ def run_kernel(
                 x, y, s, grid_origin, grid_shape, grid_base, cell_start, items, rects, rect_door, doors_open
             )
             if e < n_rec:
-                for q in range(t, min(t + skip + 1, traj.shape[1])):
+                for q in range(t, fmin(t + skip + 1, traj.shape[1])):
                     traj[e, q, 0] = x
                     traj[e, q, 1] = y
                     traj[e, q, 2] = th
@@ -312,7 +312,7 @@ def run_kernel(
                             sens_log[e, q, k] = sv[k]
                         log_world(world_log, e, q, door_timer > 0, spots, alive)
             t += skip
-            door_timer = max(door_timer - 1 - skip, 0)
+            door_timer = fmax(door_timer - 1 - skip, 0)
             if two_rooms:
                 room = room_of(areas, s, x, y)
                 if room >= 0:
@@ -324,7 +324,7 @@ def run_kernel(
                 trail[t % (lag + 1), 1] = y
             # --- fitness bookkeeping and the sample's rules ---
             d = np.sqrt((x - gx) ** 2 + (y - gy) ** 2)
-            dmin = min(dmin, d)
+            dmin = fmin(dmin, d)
             ph_min[e, phase] = dmin
             if touched:
                 n_coll += 1
@@ -335,7 +335,7 @@ def run_kernel(
             )
             if ended != RUNNING:
                 status = ended
-                t_used = min(t + 1, steps)
+                t_used = fmin(t + 1, steps)
                 break
             if new_phase != phase:
                 phase = new_phase

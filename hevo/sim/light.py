@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from hevo.sim.jitopts import FASTMATH
+from hevo.sim.jitopts import FASTMATH, fmax, fmin
 from hevo.sim.params import (
     P_IR_NOISE,
     P_LIGHT_BAND,
@@ -44,7 +44,7 @@ LATCH, ROW, LAST, READ, PREV, SX, SY = range(7)
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def new_light_state(n_lights):
     """`(lamps, eyes)` at the start of a sample: every light dark, nothing read."""
-    return np.zeros((max(n_lights, 1), 4)), np.zeros((2, 7))
+    return np.zeros((fmax(n_lights, 1), 4)), np.zeros((2, 7))
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
@@ -52,7 +52,7 @@ def draw_light_rows(rng, n_rows, eyes):
     """Each light sensor's row of the light table, the first draws of an episode's stream (JBotEvolver's
     EpuckLightSensor picks one of its rows per sensor and sample)."""
     for j in range(2):
-        eyes[j, ROW] = min(int(uniform(rng) * n_rows), n_rows - 1)
+        eyes[j, ROW] = fmin(int(uniform(rng) * n_rows), n_rows - 1)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
@@ -60,7 +60,7 @@ def light_boost(ir, k, boost, rng, clamp, noise):
     """A sensed flash also raises a lateral IR reading: (r + (1 - r) * boost) * (1 + 0.1 N), capped at 1 in
     hevo 0.1's model (JBotEvolver's is not); N only with the IR noise on."""
     v = (ir[k] + (1.0 - ir[k]) * boost) * (1.0 + 0.1 * normal(rng) if noise else 1.0)
-    ir[k] = min(1.0, v) if clamp else v
+    ir[k] = fmin(1.0, v) if clamp else v
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
@@ -114,7 +114,7 @@ def jbot_lights(lamps, eyes, x, y, th, lights, l0, n_l, ldist, lref, lstd, cone_
                         if res == 1.0:
                             lamps[li, USED] = 1
             eyes[j, LAST] = res
-            eyes[j, READ] = max(eyes[j, READ], res)
+            eyes[j, READ] = fmax(eyes[j, READ], res)
         d = np.sqrt((lights[l0 + li, 0] - eyes[0, SX]) ** 2 + (lights[l0 + li, 1] - eyes[0, SY]) ** 2)
         lamps[li, DUE] = t + d / LIGHT_CHECK_SPEED
         lamps[li, FAR] = 1 if lamps[li, DUE] > t + LIGHT_VISIBLE else 0

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numba as nb
 
 from hevo.sim.geometry import GRID_CELL, grid_cell, push_out
-from hevo.sim.jitopts import FASTMATH
+from hevo.sim.jitopts import FASTMATH, fmax, fmin
 from hevo.sim.rng import normal
 from hevo.sim.world import AXLE, DT, ROBOT_RADIUS
 
@@ -25,8 +25,8 @@ def wheel_speeds(left, right, direct, vl_prev, vr_prev, noise, max_speed, rng):
     network command (DifferentialDriveRobot.updateActuators: move, then apply the actuators)."""
     vl = vl_prev * (1.0 + noise * normal(rng))
     vr = vr_prev * (1.0 + noise * normal(rng))
-    vl = min(max(vl, -max_speed), max_speed)
-    vr = min(max(vr, -max_speed), max_speed)
+    vl = fmin(fmax(vl, -max_speed), max_speed)
+    vr = fmin(fmax(vr, -max_speed), max_speed)
     if direct:
         vl = (left - 0.5) * 2.0 * max_speed
         vr = (right - 0.5) * 2.0 * max_speed

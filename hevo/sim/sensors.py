@@ -13,7 +13,7 @@ import numba as nb
 import numpy as np
 
 from hevo.sim.geometry import MISS, inverse, ray_rect
-from hevo.sim.jitopts import FASTMATH
+from hevo.sim.jitopts import FASTMATH, fmax, fmin
 from hevo.sim.params import (
     P_BUTTON_CONE,
     P_BUTTON_RANGE,
@@ -89,8 +89,8 @@ def ir_sensors(
         q = items[c]
         if doors_open and rect_door[q]:
             continue
-        ex = max(rects[q, 0] - x, 0.0, x - rects[q, 2])
-        ey = max(rects[q, 1] - y, 0.0, y - rects[q, 3])
+        ex = fmax(fmax(rects[q, 0] - x, 0.0), x - rects[q, 2])
+        ey = fmax(fmax(rects[q, 1] - y, 0.0), y - rects[q, 3])
         if ex * ex + ey * ey <= reach * reach:
             near[n_near] = q
             n_near += 1
@@ -136,9 +136,9 @@ def ir_sensors(
                 y1,
                 min_cos,
             )
-            vals[r] = min(vals[r], t)
+            vals[r] = fmin(vals[r], t)
     for k in range(n_sens):
-        row_k = row_coef[row_of[s, k]]
+        row = row_of[s, k]
         gain = 1.0 + offsets[s, k]
         v0 = k * N_RAYS
         for r in range(v0, v0 + N_RAYS):
@@ -147,7 +147,7 @@ def ir_sensors(
                 continue
             d = vals[r] * 100.0
             z = normal(rng) if noise else 0.0
-            raw = ir_raw_jbot(dist_cm, row_k, d, z) if jbot_sensors else ir_raw(dist_cm, row_k, d, z)
+            raw = ir_raw_jbot(dist_cm, row_coef, row, d, z) if jbot_sensors else ir_raw(dist_cm, row_coef, row, d, z)
             vals[r] = raw * gain
         # the mean of the 4 highest inputs of 7: raw_to_input never falls as the raw value rises (but by rounding
         # at a segment's end), so they are the inputs of the 4 highest raw values (insertion sort descending), and
@@ -180,7 +180,7 @@ def ir_at_pose(x, y, th, rects, angles_deg, rows, offsets, dist_cm, row_coef, av
     ir_sensors(
         0, x, y, np.cos(th), np.sin(th), rects, 0, n_rects, items, ray_cos, ray_sin, sens_cos, sens_sin,
         dist_cm, row_coef, avg_coef, rows.reshape(1, n), offsets.reshape(1, n), p, rng, np.empty(n * N_RAYS),
-        np.empty((6, n * N_RAYS)), np.empty(max(n_rects, 1), dtype=np.int64), out, np.zeros(max(n_rects, 1),
+        np.empty((6, n * N_RAYS)), np.empty(fmax(n_rects, 1), dtype=np.int64), out, np.zeros(fmax(n_rects, 1),
         dtype=np.bool_), False, n,
     )  # fmt: skip
     return out
@@ -229,12 +229,12 @@ def light_type(sv, k0, axes, ct, st, dx, dy, d, reach, half, noise, gain_noise, 
         c = (ct * axes[k, 0] - st * axes[k, 1]) * vx + (st * axes[k, 0] + ct * axes[k, 1]) * vy
         if c <= cos_half:
             continue
-        v = base * (c if abs(r - 1.0) < 1e-12 else np.cos(np.arccos(min(c, 1.0)) * r))
+        v = base * (c if abs(r - 1.0) < 1e-12 else np.cos(np.arccos(fmin(c, 1.0)) * r))
         if noise > 0.0:
-            v = min(max(v + noise * normal(rng), 0.0), 1.0)
+            v = fmin(fmax(v + noise * normal(rng), 0.0), 1.0)
         if gain_noise > 0.0:
             v *= 1.0 + gain_noise * normal(rng)
-        sv[k0 + k] = max(sv[k0 + k], v)
+        sv[k0 + k] = fmax(sv[k0 + k], v)
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
@@ -262,13 +262,13 @@ def room_sensors(x, y, th, spots, alive, buttons, s, p, sv, rng):
         if jbot:
             light_type(sv, DUST0, DUST_AXES, ct, st, dx, dy, dc, rng_d, half_d, noise, gain_noise, rng)
             continue
-        d = max(dc - ROBOT_RADIUS, 0.0)
+        d = fmax(dc - ROBOT_RADIUS, 0.0)
         if d > rng_d:
             continue
         for k in range(8):
             a = th + np.radians(45.0 * k)
             if dc <= 1e-9 or (dx * np.cos(a) + dy * np.sin(a)) / dc >= dust_cos:
-                sv[DUST0 + k] = max(sv[DUST0 + k], 1.0 - d / rng_d)
+                sv[DUST0 + k] = fmax(sv[DUST0 + k], 1.0 - d / rng_d)
     reach = p[P_BUTTON_RANGE]
     half_b = np.radians(p[P_BUTTON_CONE])
     best = -1

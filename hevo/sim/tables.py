@@ -115,22 +115,23 @@ def default_ir_table() -> IRTable:
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def ir_raw(dist: np.ndarray, row: np.ndarray, d: float, z: float) -> float:
-    """Raw value at distance `d` of one reference row (`IRTable.row_coef[r]`) plus `z * floor(std)` (z a
+def ir_raw(dist: np.ndarray, coef: np.ndarray, r: int, d: float, z: float) -> float:
+    """Raw value at distance `d` of reference row `r` (`coef` is `IRTable.row_coef`) plus `z * floor(std)` (z a
     standard normal draw), the std interpolated too.
 
-    One table search serves both rows; the caller passes z = 0 for a noiseless reading.
+    One table search serves both rows; the caller passes z = 0 for a noiseless reading.  The row is indexed,
+    not taken as a view: a view is a new reference, counted by atomic operations, four a control cycle.
     """
     n = dist.shape[0]
     if d <= dist[0]:
-        return row[0, 0] + z * np.floor(row[2, 0])
+        return coef[r, 0, 0] + z * np.floor(coef[r, 2, 0])
     if d >= dist[n - 1]:
-        return row[0, n - 1] + z * np.floor(row[2, n - 1])
+        return coef[r, 0, n - 1] + z * np.floor(coef[r, 2, n - 1])
     i = 1
     while dist[i] < d:
         i += 1
     u = d - dist[i - 1]
-    return row[0, i - 1] + u * row[1, i] + z * np.floor(row[2, i - 1] + u * row[3, i])
+    return coef[r, 0, i - 1] + u * coef[r, 1, i] + z * np.floor(coef[r, 2, i - 1] + u * coef[r, 3, i])
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
@@ -155,19 +156,19 @@ def raw_to_input(dist: np.ndarray, inv: np.ndarray, raw: float) -> float:
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def ir_raw_jbot(dist: np.ndarray, row: np.ndarray, d: float, z: float) -> float:
-    """JBotEvolver's EpuckIRSensor.distanceToSensor: 0 from the table's last distance (12 cm) on; else the row
-    (`IRTable.row_coef[r]`) interpolated, plus `z * int(std)` of the first table distance at or beyond `d`
-    (none at 0 cm)."""
+def ir_raw_jbot(dist: np.ndarray, coef: np.ndarray, r: int, d: float, z: float) -> float:
+    """JBotEvolver's EpuckIRSensor.distanceToSensor: 0 from the table's last distance (12 cm) on; else row `r`
+    (`coef` is `IRTable.row_coef`) interpolated, plus `z * int(std)` of the first table distance at or beyond
+    `d` (none at 0 cm)."""
     n = dist.shape[0]
     if d >= dist[n - 1]:
         return 0.0
     if d <= dist[0]:
-        return row[0, 0]
+        return coef[r, 0, 0]
     i = 1
     while dist[i] < d:
         i += 1
-    return row[0, i - 1] + (d - dist[i - 1]) * row[1, i] + z * np.floor(row[2, i])
+    return coef[r, 0, i - 1] + (d - dist[i - 1]) * coef[r, 1, i] + z * np.floor(coef[r, 2, i])
 
 
 @dataclass(frozen=True)
