@@ -98,3 +98,28 @@ def test_raw_to_input_never_falls_as_the_raw_value_rises():
     raws = np.sort(np.concatenate([np.linspace(-10.0, avg.max() + 100.0, 200_001), ends]))
     v = np.array([raw_to_input(tab.distances_cm, tab.avg_coef, r) for r in raws])
     assert np.diff(v).min() >= -2e-16
+
+
+def test_the_kernels_fmin_fmax_select_as_the_builtin_min_max():
+    """The kernels' inlined fmin/fmax replaced numba's builtin min/max (docs/simulator.md, Speed): the same
+    select, so every value they pick, the sign of a zero and a NaN's place included, is the builtin's."""
+    import math
+
+    import numba
+
+    from hevo.sim.jitopts import FASTMATH, fmax, fmin
+
+    @numba.njit(fastmath=FASTMATH)
+    def both(a, b):
+        return fmin(a, b), min(a, b), fmax(a, b), max(a, b)
+
+    vals = [-np.inf, -2.5, -1.0, -0.0, 0.0, 1e-300, 1.0, 3.0, np.inf, np.nan]
+    for a in vals:
+        for b in vals:
+            got_min, want_min, got_max, want_max = both(a, b)
+            for got, want in ((got_min, want_min), (got_max, want_max)):
+                assert (math.isnan(got) and math.isnan(want)) or (
+                    got == want and math.copysign(1, got) == math.copysign(1, want)
+                ), (a, b, got, want)
+    assert fmin(3, 2) == 2 and isinstance(fmin(3, 2), int)
+    assert fmax(3, 2.5) == max(3, 2.5)
