@@ -1,4 +1,5 @@
-"""Compiler options shared by every kernel, and where their machine code is cached.
+"""Compiler options shared by every kernel, where their machine code is cached, and the small inlined helpers
+(`unsigned`, `fmin`, `fmax`) that keep numba's indexing and builtins out of the kernels' loops.
 
 fastmath without `nnan`/`ninf`: lets LLVM contract and reassociate arithmetic (the kernels stay deterministic
 for a given build and input, independent of threads) while NaN tests still work.
