@@ -62,7 +62,7 @@ def sigmoid(x: float) -> float:
     return 1.0 / (1.0 + np.exp(-x))
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def ctrnn_reset(params, p0, fs, f, a, b, c, keep_outputs):
     """State to zero; rate = 0.2/tau per hidden neuron; z = sigma(y + b_h) of the current state.
 

@@ -73,7 +73,7 @@ def empty_vector(outputs: int, hidden: int, max_links: int) -> np.ndarray:
     return np.zeros(vector_length(outputs, hidden, max_links))
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def neat_reset(fs, f, m):
     for i in range(m):
         fs[_u(f + i)] = 0.0

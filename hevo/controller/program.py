@@ -299,7 +299,7 @@ def steer(left, right, prev, near):
     return 0, prev
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def _reset_node(nodes, params, n, fs, ist, keep_outputs):
     k = nodes[n, K_KIND]
     if k == KIND_PREPROGRAMMED:
@@ -322,14 +322,14 @@ def _reset_node(nodes, params, n, fs, ist, keep_outputs):
         ist[nodes[n, K_ISTATE]] = -1
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def reset_subtree(nodes, params, n, fs, ist, keep_outputs):
     """Node `n` and every node below it to their start state (`keep_outputs`: see ctrnn_reset)."""
     for m in range(n, nodes[n, K_END]):
         _reset_node(nodes, params, m, fs, ist, keep_outputs)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def program_reset(nodes, params, fs, ist):
     """Start of a sample: every node reset, nothing locked."""
     reset_subtree(nodes, params, 0, fs, ist, False)
@@ -358,7 +358,7 @@ def _step_network(nodes, links, params, n, fs, sv, xin, jbot):
     ctrnn_step(params, p0, fs, f, xin, a, b, c, jbot)
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def _step_preprogrammed(nodes, links, params, n, fs, ist, sv, wheels):
     p0 = nodes[n, K_PARAM]
     if nodes[n, K_PP] == PP_STEER:
@@ -459,10 +459,11 @@ def _outputs(nodes, st, n):
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def program_step(nodes, links, params, fs, ist, sv, xin, wheels, jbot):
+def program_step(nodes, links, params, st, ist, sv, wheels, jbot):
     """One control cycle from sensor vector `sv`: writes the wheel commands, returns the row of the primitive
-    that produced them (the active leaf)."""
-    return walk(_net, _behave, _reset, _outputs, _outputs, nodes, links, params, (fs, xin), ist, sv, wheels, jbot)
+    that produced them (the active leaf).  `st` is the state tuple `(fs, xin)`, built once an episode: built
+    here, each cycle, it cost a reference count in and out per array and cycle."""
+    return walk(_net, _behave, _reset, _outputs, _outputs, nodes, links, params, st, ist, sv, wheels, jbot)
 
 
 def max_inputs(prog: Program) -> int:
@@ -479,6 +480,7 @@ class Controller:
         self.fs = np.zeros(prog.n_fstate)
         self.ist = np.zeros(prog.n_istate, dtype=np.int64)
         self.xin = np.zeros(max_inputs(prog))
+        self.st = (self.fs, self.xin)  # the walk's state tuple
         self.wheels = np.zeros(3)
         self.reset()
 
@@ -489,9 +491,7 @@ class Controller:
         """[left, right, clean] commands in [0, 1] and the path of the active primitive."""
         sv = np.ascontiguousarray(sensors, dtype=np.float64)
         p = self.prog
-        leaf = program_step(
-            p.nodes, p.links, self.params, self.fs, self.ist, sv, self.xin, self.wheels, self.jbot_compat
-        )
+        leaf = program_step(p.nodes, p.links, self.params, self.st, self.ist, sv, self.wheels, self.jbot_compat)
         return self.wheels.copy(), p.names[leaf]
 
     def active_child(self, row: int = 0) -> int:

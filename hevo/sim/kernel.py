@@ -142,6 +142,7 @@ def run_kernel(
         fs = np.zeros(n_fstate)
         ist = np.zeros(n_istate, dtype=np.int64)
         x_in = np.empty(n_xin)
+        st = (fs, x_in)
         wheels = np.zeros(3)
         trail = np.zeros((lag + 1, 2))
         sv = np.zeros(N_SENSORS)
@@ -252,7 +253,7 @@ def run_kernel(
                     wheels[k] = fout[k] / 4096.0
                 chosen = fist[root_slot] if root_arb else 0
             else:
-                leaf = program_step(nodes, links, prm, fs, ist, sv, x_in, wheels, jbot)
+                leaf = program_step(nodes, links, prm, st, ist, sv, wheels, jbot)
                 chosen = ist[root_slot] if root_arb else 0
             if e < n_rec and t < leaf_log.shape[1]:
                 leaf_log[e, t] = leaf

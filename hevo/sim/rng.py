@@ -73,7 +73,7 @@ def _layer(state: np.ndarray) -> tuple[np.int64, np.int64]:
     return hz, np.int64(u & np.uint64(127))
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def _normal_slow(state: np.ndarray, hz: np.int64, iz: np.int64) -> float:
     """The ziggurat's rare path: the wedge of layer iz, or the tail beyond _R for the base layer."""
     while True:
