@@ -1,16 +1,20 @@
 """Maze files, arenas, fitness functions and termination."""
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 from conftest import QUIET, constant_genome, outcomes, run_one
 
 from hevo.evaluate import keyed
+from hevo.pipeline import Resolver, read_result
+from hevo.sim.kernel import simulate
 from hevo.sim.world import COLLIDED, REACHED_GOAL, ROBOT_RADIUS, TIME_EXPIRED, WRONG_WAY
 from hevo.tasks import TASKS
 from hevo.tasks.fitness import f_exit_room, f_maze, path_progress
 from hevo.tasks.maze import WALL, first_turn, load_maze, shipped_mazes, turns_beside_straight_way
+from hevo.tree import load_tree
 
 
 def test_f_maze_cases():
@@ -66,6 +70,47 @@ def test_turn_right_is_the_mirror_of_turn_left():
     assert left.n_configs == right.n_configs == 15
     lm, rm = left.configs[0].maze, right.configs[0].maze
     assert np.array_equal(lm.cells[:, 0], -rm.cells[:, 0])
+
+
+def mirrored_genome(genome: np.ndarray, n_in: int, hidden: int, n_out: int) -> np.ndarray:
+    """The CTRNN that sees and drives side for side the other way: inputs and the two wheels swapped."""
+    o = np.cumsum([0, hidden * n_in, hidden * hidden, hidden, hidden, n_out * hidden, n_out])
+    g = np.asarray(genome, dtype=float).copy()
+    g[o[0] : o[1]] = g[o[0] : o[1]].reshape(hidden, n_in)[:, ::-1].ravel()
+    g[o[4] : o[5]] = g[o[4] : o[5]].reshape(n_out, hidden)[::-1].ravel()
+    g[o[5] : o[6]] = g[o[5] : o[6]][::-1]
+    return g
+
+
+def test_turn_right_runs_as_the_mirror_of_turn_left():
+    # Noise off, the shipped Turn Left network in its fifteen mazes and its mirror image in Turn Right's (the same
+    # mazes mirrored, the start pose and each sensor's IR row and gain offset mirrored too) must drive mirrored
+    # trajectories: the simulator has no handedness, so Turn Right's lower solve rate is evolution's spread
+    tree = load_tree(Path(__file__).resolve().parents[1] / "examples" / "rescue-fig4" / "tree.yaml")
+    res = Resolver(tree)
+    left, right = res.subject("turn-left"), res.subject("turn-right")
+    assert left.config.input_ids == right.config.input_ids  # [front right, right, left, front left]
+    genome = np.asarray(read_result(tree, "turn-left")["genome"])
+    n = 4 * left.task.n_configs
+    keys, cfgs = [keyed(11, 0, k) for k in range(n)], [k % left.task.n_configs for k in range(n)]
+    bl, br = left.task.samples(keys, cfgs), right.task.samples(keys, cfgs)
+    br.start[:] = np.c_[-bl.start[:, 0], bl.start[:, 1], np.pi - bl.start[:, 2]]
+    br.ir_rows[:], br.ir_offsets[:] = bl.ir_rows[:, ::-1], bl.ir_offsets[:, ::-1]
+    params = replace(left.task.sim_params(), wheel_noise=0.0, ir_noise=False, jbot_compat=left.config.ctrnn.jbot_compat)
+    assert params.end_on_collision
+
+    def run(subject, g, batch):
+        out, _ = simulate(g[None, :], batch, program=subject.program, steps=subject.config.max_steps, params=params,
+                          ir_table=subject.task.ir_table)  # fmt: skip
+        return out, subject.task.fitness(out, batch, subject.config.max_steps)
+
+    ol, fl = run(left, genome, bl)
+    orr, fr = run(right, mirrored_genome(genome, 4, left.config.hidden, 2), br)
+    assert len(set(ol.status)) > 1  # the network both solves and fails some of these samples
+    np.testing.assert_array_equal(orr.status, ol.status)
+    np.testing.assert_array_equal(orr.steps, ol.steps)
+    np.testing.assert_allclose(orr.final_xy, ol.final_xy * [-1, 1], atol=1e-6)
+    np.testing.assert_allclose(fr, fl, atol=1e-6)
 
 
 @pytest.mark.parametrize("name", sorted(TASKS))
