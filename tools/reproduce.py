@@ -170,7 +170,8 @@ CLAIMS = (
 def figures_section(summary: dict) -> tuple[list[str], list[dict]]:
     """Whether each of the paper's figures is reproduced: the table at the top of the report."""
     md = ["\n## The paper's figures\n",
-          "Each figure's rule is stated beside it; a node still being evolved says how far it is.\n",
+          "Each figure's rule is stated beside it; a node still being evolved says how far it is.  Where a figure "
+          "is not reproduced, examples/<tree>/NOTES.md says what has been measured of why.\n",
           "| figure | tree | paper | measured | rule | reproduced |", "|---|---|---|---|---|---|"]  # fmt: skip
     out = []
     for c in CLAIMS:
