@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from conftest import QUIET, constant_genome, outcomes, run_one
 
+from hevo.controller.ctrnn import Layout
 from hevo.evaluate import keyed
 from hevo.pipeline import Resolver, read_result
 from hevo.sim.kernel import simulate
@@ -72,13 +73,13 @@ def test_turn_right_is_the_mirror_of_turn_left():
     assert np.array_equal(lm.cells[:, 0], -rm.cells[:, 0])
 
 
-def mirrored_genome(genome: np.ndarray, n_in: int, hidden: int, n_out: int) -> np.ndarray:
+def mirrored_genome(genome: np.ndarray, layout: Layout) -> np.ndarray:
     """The CTRNN that sees and drives side for side the other way: inputs and the two wheels swapped."""
-    o = np.cumsum([0, hidden * n_in, hidden * hidden, hidden, hidden, n_out * hidden, n_out])
-    g = np.asarray(genome, dtype=float).copy()
-    g[o[0] : o[1]] = g[o[0] : o[1]].reshape(hidden, n_in)[:, ::-1].ravel()
-    g[o[4] : o[5]] = g[o[4] : o[5]].reshape(n_out, hidden)[::-1].ravel()
-    g[o[5] : o[6]] = g[o[5] : o[6]][::-1]
+    g = np.array(genome, dtype=np.float64)
+    p = layout.decode(g)  # views into g
+    p["w_in"][:] = p["w_in"][:, ::-1].copy()
+    p["w_out"][:] = p["w_out"][::-1].copy()
+    p["b_out"][:] = p["b_out"][::-1].copy()
     return g
 
 
@@ -105,7 +106,7 @@ def test_turn_right_runs_as_the_mirror_of_turn_left():
         return out, subject.task.fitness(out, batch, subject.config.max_steps)
 
     ol, fl = run(left, genome, bl)
-    orr, fr = run(right, mirrored_genome(genome, 4, left.config.hidden, 2), br)
+    orr, fr = run(right, mirrored_genome(genome, Layout(4, left.config.hidden, 2)), br)
     assert len(set(ol.status)) > 1  # the network both solves and fails some of these samples
     np.testing.assert_array_equal(orr.status, ol.status)
     np.testing.assert_array_equal(orr.steps, ol.steps)
