@@ -1,4 +1,5 @@
-"""The batched simulator: whole episodes of e-pucks driven by CTRNNs, one compiled call, parallel over episodes.
+"""The batched simulator: whole episodes of e-pucks driven by CTRNNs, compiled calls over chunks of episodes on
+parallel threads.
 
 Step order as JBotEvolver ran it (docs/simulator.md): sensors -> controller -> actuators -> move -> collisions ->
 fitness bookkeeping.  The robot moves with the wheel speeds set in the *previous* step (one step of actuation
@@ -13,6 +14,8 @@ phases, the end of a sample, dust, buttons, doors).
 """
 
 from __future__ import annotations
+
+from concurrent.futures import ThreadPoolExecutor
 
 import numba as nb
 import numpy as np
@@ -90,9 +93,9 @@ def log_world(world_log, e, t, doors_open, spots, alive):
         world_log[e, t, 2 + 2 * q] = spots[q, 1] if alive[q] else np.nan
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, parallel=True)
-def run_kernel(
-    nodes, links, params, evo_off, evo_len, n_fstate, n_istate, n_xin, valid,
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, nogil=True)
+def run_episodes(
+    e_lo, e_hi, nodes, links, params, evo_off, evo_len, n_fstate, n_istate, n_xin, valid,
     genomes, ep_genome, ep_sample, steps,
     rects, grid_origin, grid_shape, grid_base, cell_start, items,
     start, waypoints, region_geom, region_shape, region_outside, region_start, region_labels, n_phases,
@@ -103,9 +106,9 @@ def run_kernel(
     out_steps, out_status, out_final, out_min, out_coll, out_phase, ph_steps, ph_min, ph_valid, ph_invalid,
     out_clean, out_cross, out_doors, out_xy, traj, sens_log, leaf_log, world_log,
 ):  # fmt: skip
-    """Run every episode e = (genome ep_genome[e], sample ep_sample[e]) to its end, the controller being the
-    compiled program (`hevo.controller.program`) with the genome written at `evo_off` — or, when `fixed`, its quantised
-    twin (hevo/controller/fixed_nb.py) fed the sensor values in Q12.
+    """Run episodes e_lo to e_hi - 1, e = (genome ep_genome[e], sample ep_sample[e]), to their ends, the controller
+    being the compiled program (`hevo.controller.program`) with the genome written at `evo_off` — or, when
+    `fixed`, its quantised twin (hevo/controller/fixed_nb.py) fed the sensor values in Q12.
 
     `traj` (E_rec, steps, 3), `sens_log` (E_rec, steps, N_SENSORS), `leaf_log` (E_rec, steps: the active
     primitive's row) and `world_log` (E_rec, steps, 1 + 2 * dust slots: the doors open, the spots on the floor)
@@ -130,7 +133,7 @@ def run_kernel(
     for c in range(cell_start.shape[0] - 1):
         max_cand = fmax(max_cand, cell_start[c + 1] - cell_start[c])
 
-    for e in nb.prange(ep_genome.shape[0]):
+    for e in range(e_lo, e_hi):
         s = ep_sample[e]
         rng = np.empty(1, dtype=np.uint64)
         rng[0] = seeds[s]
@@ -369,6 +372,31 @@ def ctrnn_program(inputs: list[int] | np.ndarray, hidden: int, outputs: int = 2)
     return compile_program(Node("primitive", KIND_PRIMITIVE, [int(i) for i in inputs], hidden, n_out=outputs))
 
 
+CHUNKS_PER_THREAD = 16
+_pool: tuple[int, ThreadPoolExecutor] | None = None  # (its thread count, the pool)
+
+
+def run_parallel(n_e: int, *args) -> None:
+    """`run_episodes` over all n_e episodes, in chunks spread over numba's thread count of Python threads.
+
+    The compiled call releases the GIL, so the threads run in parallel.  This is not `prange`: numba's parfor
+    passes copy and re-analyse the loop's whole body several times, and with every step function inlined into it
+    they took about 80 % of a 10-minute cold compile (docs/simulator.md, "Speed").  An episode's result does not
+    depend on its chunk or thread (its noise is seeded by its sample), and chunks handed out as threads come free
+    leave no tail of long episodes on one thread."""
+    global _pool
+    threads = nb.get_num_threads()
+    if threads == 1 or n_e < 2:
+        run_episodes(0, n_e, *args)
+        return
+    if _pool is None or _pool[0] != threads:
+        _pool = (threads, ThreadPoolExecutor(max_workers=threads, thread_name_prefix="hevo-sim"))
+    size = max(1, -(-n_e // (threads * CHUNKS_PER_THREAD)))
+    futures = [_pool[1].submit(run_episodes, lo, min(lo + size, n_e), *args) for lo in range(0, n_e, size)]
+    for f in futures:
+        f.result()
+
+
 def simulate(
     genomes: np.ndarray,
     batch: SampleBatch,
@@ -438,7 +466,8 @@ def simulate(
     else:
         farr = (np.zeros((1, 13), np.int64), *(np.zeros(1, np.int64) for _ in range(4)))
         f_nh = f_no = 1
-    run_kernel(
+    run_parallel(
+        n_e,
         prog.nodes, prog.links, prog.params, prog.evolve_offset, prog.evolve_length, prog.n_fstate,
         prog.n_istate, max_inputs(prog), vmask,
         genomes, ep_g, ep_s, steps,
