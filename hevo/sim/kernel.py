@@ -390,6 +390,8 @@ def run_parallel(n_e: int, *args) -> None:
         run_episodes(0, n_e, *args)
         return
     if _pool is None or _pool[0] != threads:
+        if _pool is not None:  # the thread count changed: let the old pool's idle threads go
+            _pool[1].shutdown(wait=False)
         _pool = (threads, ThreadPoolExecutor(max_workers=threads, thread_name_prefix="hevo-sim"))
     size = max(1, -(-n_e // (threads * CHUNKS_PER_THREAD)))
     futures = [_pool[1].submit(run_episodes, lo, min(lo + size, n_e), *args) for lo in range(0, n_e, size)]
