@@ -16,6 +16,10 @@ from pathlib import Path
 
 import numba
 import numpy as np
+from numba.core import ir_utils
+from numba.core.compiler import CompilerBase, DefaultPassBuilder
+from numba.core.compiler_machinery import FunctionPass, register_pass
+from numba.core.typed_passes import NopythonRewrites
 
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
@@ -76,3 +80,30 @@ def fmin(a, b):
 def fmax(a, b):
     """Python's max(a, b) (b if b > a else a), inlined: see fmin."""
     return b if b > a else a
+
+
+@register_pass(mutates_CFG=True, analysis_only=False)
+class PropagateCopies(FunctionPass):
+    """Numba's copy propagation and dead-code removal (`ir_utils.simplify`, which its parfor passes run) on a
+    typed kernel.  Inlining a function (`inline="always"`) binds each argument to a new variable; for an array
+    that is a reference count taken and dropped, an atomic add each, every time the inlined code runs, and the
+    episode loop's step inlines about fifty array arguments.  Propagated, the copies and their counts go."""
+
+    _name = "hevo_propagate_copies"
+
+    def __init__(self) -> None:
+        FunctionPass.__init__(self)
+
+    def run_pass(self, state) -> bool:
+        ir_utils.simplify(state.func_ir, state.typemap, state.calltypes, state.metadata)
+        return True
+
+
+class CopyPropagating(CompilerBase):
+    """numba's nopython pipeline with `PropagateCopies` after its typed rewrites: the episode kernel's."""
+
+    def define_pipelines(self):
+        pm = DefaultPassBuilder.define_nopython_pipeline(self.state)
+        pm.add_pass_after(PropagateCopies, NopythonRewrites)
+        pm.finalize()
+        return [pm]

@@ -38,7 +38,7 @@ from hevo.controller.program import (
     program_step,
 )
 from hevo.sim.geometry import GRID_CELL, grid_cell
-from hevo.sim.jitopts import FASTMATH, fmax, fmin
+from hevo.sim.jitopts import FASTMATH, CopyPropagating, fmax, fmin
 from hevo.sim.light import draw_light_rows, light_sensors, new_light_state
 from hevo.sim.outcomes import Outcomes, Recording
 from hevo.sim.params import (
@@ -93,7 +93,7 @@ def log_world(world_log, e, t, doors_open, spots, alive):
         world_log[e, t, 2 + 2 * q] = spots[q, 1] if alive[q] else np.nan
 
 
-@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, nogil=True)
+@nb.njit(cache=True, error_model="numpy", fastmath=FASTMATH, nogil=True, pipeline_class=CopyPropagating)
 def run_episodes(
     e_lo, e_hi, nodes, links, params, evo_off, evo_len, n_fstate, n_istate, n_xin, valid,
     genomes, ep_genome, ep_sample, steps,
