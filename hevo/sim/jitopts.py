@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
-from numba.core import ir_utils
+from numba.core import ir_utils, types
 from numba.core.compiler import CompilerBase, DefaultPassBuilder
 from numba.core.compiler_machinery import FunctionPass, register_pass
 from numba.core.typed_passes import NopythonRewrites
@@ -82,12 +82,54 @@ def fmax(a, b):
     return b if b > a else a
 
 
+def _counted(t) -> bool:
+    """Whether numba keeps a reference count for a value of type t: arrays, and tuples holding them."""
+    return isinstance(t, types.Array) or (isinstance(t, types.BaseTuple) and any(_counted(x) for x in t))
+
+
+def counted_copies(blocks: dict, typemap: dict) -> dict:
+    """The copies `a = b` of reference-counted values valid on entry to each block: numba's copy-propagation data
+    flow (`ir_utils.copy_propagate`: in = the intersection of the predecessors' out, out = gen | (in - kill)),
+    over those copies only and with the kill sets indexed by variable.  numba's own takes minutes on the
+    episode kernel's 1 200 blocks: it tracks every copy, scalars too, and recomputes its sets by scanning them."""
+    cfg = ir_utils.compute_cfg_from_blocks(blocks)
+    entry = cfg.entry_point()
+    every_gen, assigned = ir_utils.get_block_copies(blocks, typemap)
+    for b, cs in every_gen.items():  # a block's copies assign their targets too
+        assigned[b] = assigned[b] | {lhs for lhs, _ in cs}
+    gen = {b: {c for c in cs if _counted(typemap[c[0]])} for b, cs in every_gen.items()}
+    every = set().union(*gen.values())
+    mentions: dict[str, set] = {}
+    for c in every:
+        for v in c:
+            mentions.setdefault(v, set()).add(c)
+    kill = {b: set().union(*(mentions.get(v, ()) for v in assigned[b])) for b in blocks}
+    in_cp = {b: set(every) for b in blocks}
+    in_cp[entry] = set()
+    out = {b: gen[b] | (in_cp[b] - kill[b]) for b in blocks}
+    out[entry] = gen[entry]
+    changed = True
+    while changed:
+        changed = False
+        for b in blocks:
+            if b == entry:
+                continue
+            preds = [p for p, _ in cfg.predecessors(b)]
+            new_in = set.intersection(*(out[p] for p in preds)) if preds else set()
+            new_out = gen[b] | (new_in - kill[b])
+            if new_in != in_cp[b] or new_out != out[b]:
+                in_cp[b], out[b], changed = new_in, new_out, True
+    return in_cp
+
+
 @register_pass(mutates_CFG=True, analysis_only=False)
 class PropagateCopies(FunctionPass):
-    """Numba's copy propagation and dead-code removal (`ir_utils.simplify`, which its parfor passes run) on a
-    typed kernel.  Inlining a function (`inline="always"`) binds each argument to a new variable; for an array
-    that is a reference count taken and dropped, an atomic add each, every time the inlined code runs, and the
-    episode loop's step inlines about fifty array arguments.  Propagated, the copies and their counts go."""
+    """Copy propagation and dead-code removal for reference-counted values, on a typed kernel.
+
+    Inlining a function (`inline="always"`) binds each argument to a new variable; for an array that is a
+    reference count taken and dropped, an atomic add each, every time the inlined code runs, and the episode
+    loop's step inlines about fifty array arguments (docs/simulator.md, "Speed").  numba's parfor passes remove
+    such copies (`ir_utils.simplify`); this pass does the same for the copies that carry counts."""
 
     _name = "hevo_propagate_copies"
 
@@ -95,7 +137,13 @@ class PropagateCopies(FunctionPass):
         FunctionPass.__init__(self)
 
     def run_pass(self, state) -> bool:
-        ir_utils.simplify(state.func_ir, state.typemap, state.calltypes, state.metadata)
+        func_ir, typemap = state.func_ir, state.typemap
+        in_cp = counted_copies(func_ir.blocks, typemap)
+        names = ir_utils.get_name_var_table(func_ir.blocks)
+        saved = ir_utils.apply_copy_propagate(func_ir.blocks, in_cp, names, typemap, state.calltypes)
+        ir_utils.restore_copy_var_names(func_ir.blocks, saved, typemap)
+        ir_utils.remove_dead(func_ir.blocks, func_ir.arg_names, func_ir, typemap)
+        func_ir.blocks = ir_utils.simplify_CFG(func_ir.blocks)
         return True
 
 
