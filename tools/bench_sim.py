@@ -12,7 +12,13 @@ workload), alternating with this checkout's, and the ratios are printed: a speed
 one machine in one invocation, never against figures from another.  Without it, the kernel interpreted
 (NUMBA_DISABLE_JIT=1, a few episodes) is the reference path.
 
+With `--jbot DIR` (tools/jbotevolver/build.sh's output; the tmaze workload) JBotEvolver d9539d0 runs the same
+workload's first genomes on one thread in the same invocation (tools/jbotevolver/Bench.java: a simulator per
+sample, as its evolution builds them, after a warm-up pass), and the per-core ratio is printed measured, not
+quoted.  Its build has the wheel, light and room sensors' noise compiled out (less work than hevo's side does).
+
     python tools/bench_sim.py [--workload tmaze|clean] [--json] [--repeat N] [--rounds N] [--baseline REV]
+                              [--jbot DIR]
 """
 
 from __future__ import annotations
@@ -199,7 +205,39 @@ def worktree(rev: str, where: Path) -> Path:
     return path
 
 
-def compare(rev: str, name: str, repeat: int, rounds: int, as_json: bool) -> None:
+def jbot_steps_per_s(jbot: Path, genomes: int = 20, samples: int = 20) -> tuple[float, int]:
+    """JBotEvolver's robot steps per second on the tmaze workload's first `genomes` genomes x `samples` samples
+    (the double T-maze's four light configurations in turn, at most 1000 steps), one thread."""
+    import numpy as np
+
+    sys.path.insert(0, str(ROOT / "tools"))
+    import jbot_compare as J
+
+    _, g, _ = workload("tmaze", genomes, 1)
+    stem, n, paths, mirror, _ = J.CASES["solve-maze"]
+    conf_text = J.CONF.format(hidden=10, steps=1000, maze=stem, n=n, paths=paths, mirror=mirror,
+                              light_sensor=J.LIGHT_SENSOR, light_input=J.LIGHT_INPUT)  # fmt: skip
+    with tempfile.TemporaryDirectory() as d:
+        conf, gfile = Path(d) / "bench.conf", Path(d) / "genomes.txt"
+        conf.write_text(conf_text)
+        gfile.write_text("\n".join(",".join(repr(float(v)) for v in row) for row in np.asarray(g)))
+        cp = (jbot / "classpath.txt").read_text().strip()
+        out = subprocess.run(["java", "-cp", cp, "Bench", str(conf), str(gfile), str(samples)], cwd=jbot,
+                             capture_output=True, text=True, check=True).stdout.split()  # fmt: skip
+    steps, seconds = int(out[out.index("steps") + 1]), float(out[out.index("seconds") + 1])
+    return steps / seconds, steps
+
+
+def jbot_line(jbot: Path | None, rate_1: float) -> str:
+    if jbot is None:
+        return (f"JBotEvolver, quoted (docs/simulator.md, not measured here): {JBOT_STEPS_PER_S_PER_CORE / 1e3:.0f} k "
+                f"steps/s per core ({rate_1 / JBOT_STEPS_PER_S_PER_CORE:.0f}x per core)")  # fmt: skip
+    rate, steps = jbot_steps_per_s(jbot)
+    return (f"JBotEvolver d9539d0, measured now on one thread ({steps} steps): {rate / 1e3:.1f} k steps/s; hevo "
+            f"{rate_1 / rate:.0f}x per core")  # fmt: skip
+
+
+def compare(rev: str, name: str, repeat: int, rounds: int, as_json: bool, jbot: Path | None = None) -> None:
     with baseline_checkout(rev) as base_src:
         base = cur = None
         for _ in range(rounds):  # alternate, so drift in the machine's load hits both sides alike
@@ -227,10 +265,7 @@ def compare(rev: str, name: str, repeat: int, rounds: int, as_json: bool) -> Non
         r = b / c if inverse else c / b
         print(f"{label:34}{b:10.3f} {unit}{c:10.3f} {unit}{r:7.2f}x")
     print(f"steps per workload: baseline {base['robot_steps']}, this {cur['robot_steps']}")
-    print(
-        f"JBotEvolver, quoted (docs/simulator.md): {JBOT_STEPS_PER_S_PER_CORE / 1e3:.0f} k steps/s per core: "
-        f"{cur['robot_steps_per_s_1_thread'] / JBOT_STEPS_PER_S_PER_CORE:.0f}x per core"
-    )
+    print(jbot_line(jbot, cur["robot_steps_per_s_1_thread"]))
 
 
 def main() -> None:
@@ -240,15 +275,20 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3, help="evaluations per measurement; the best counts")
     ap.add_argument("--rounds", type=int, default=2, help="with --baseline: alternating rounds per side")
     ap.add_argument("--baseline", metavar="REV", help="a git revision measured side by side with this checkout")
+    ap.add_argument("--jbot", type=Path, metavar="DIR", help="tools/jbotevolver/build.sh's output: measure it too")
     ap.add_argument("--measure", action="store_true", help=argparse.SUPPRESS)  # one side, as JSON
     args = ap.parse_args()
     if args.repeat < 1 or args.rounds < 1:
         ap.error("--repeat and --rounds must be at least 1")
+    if args.jbot and args.workload != "tmaze":
+        ap.error("--jbot runs the tmaze workload only")
+    if args.jbot and not (args.jbot / "classpath.txt").exists():
+        ap.error(f"--jbot {args.jbot}: no classpath.txt there; build it with tools/jbotevolver/build.sh")
     if args.measure:
         print(json.dumps(measure(args.workload, args.repeat)))
         return
     if args.baseline:
-        compare(args.baseline, args.workload, args.repeat, args.rounds, args.json)
+        compare(args.baseline, args.workload, args.repeat, args.rounds, args.json, args.jbot)
         return
     cur = measure(args.workload, args.repeat)
     py_rate = python_reference(args.workload, *WORKLOADS[args.workload][3])
@@ -269,10 +309,7 @@ def main() -> None:
     print(f"  {py_rate / 1e3:6.2f} k robot steps/s, same kernel interpreted (reference path)")
     print(f"  ratio vs reference: {rate / py_rate:.0f}x")
     print(f"  paper-scale generation (100 genomes x the node's samples): {cur['paper_generation_seconds']:.2f} s")
-    print(
-        f"  JBotEvolver, quoted (docs/simulator.md, not measured here): {JBOT_STEPS_PER_S_PER_CORE / 1e3:.0f} k "
-        f"steps/s per core ({rate_1 / JBOT_STEPS_PER_S_PER_CORE:.0f}x per core)"
-    )
+    print("  " + jbot_line(args.jbot, rate_1))
 
 
 if __name__ == "__main__":

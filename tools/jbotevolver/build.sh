@@ -31,7 +31,7 @@ grep -q '0 \* random.nextGaussian' "$sensors/EpuckLightSensor.java"
 test "$(grep -c '1+0\*0.1\*random' "$sensors/EpuckIRSensor.java")" = 2
 cp="$(ls "$out"/JBotSim/*.jar "$out"/JBotEvolver/*.jar | tr '\n' ':')"
 find "$out/JBotSim/src" "$out/JBotEvolver/src" -name '*.java' > "$out/sources.txt"
-javac -nowarn -encoding UTF-8 -d "$out/classes" -cp "$cp" @"$out/sources.txt" "$here/SideBySide.java" "$here/RoomSensors.java"
+javac -nowarn -encoding UTF-8 -d "$out/classes" -cp "$cp" @"$out/sources.txt" "$here/SideBySide.java" "$here/RoomSensors.java" "$here/Bench.java"
 echo "$out/classes:$cp" > "$out/classpath.txt"
 cp -r "$here/../../hevo/data/mazes" "$out/mazes"
 echo "built $out"
