@@ -13,11 +13,15 @@ trained result of examples/rescue-fig4's node of the same place in a scratch cop
 as `hevo` post-evaluates (100 samples per configuration, on the selection's samples and on fresh ones), under
 the tree's rules (collisions end samples) and with collisions not ending them.  With `--jbot`, the Solve Maze
 stack also runs beside JBotEvolver d9539d0 in the double T-maze's four light configurations, noise off
-(tools/jbot_compare.py's harness).
+(tools/jbot_compare.py's harness); with `--jbot-noisy` (a build with JBotEvolver's noise) JBotEvolver post-evaluates
+it, and examples/rescue-fig4's own Solve Maze, as the authors' solve_maze_preprogrammed.conf has it run: the
+check that a controller evolved in hevo does in the paper's code what it does in hevo.
 
     python tools/authors_controllers.py --checkout JBOTEVOLVER_CLONE
     tools/jbotevolver/build.sh JBOTEVOLVER_CLONE /tmp/jbot
     python tools/authors_controllers.py --checkout JBOTEVOLVER_CLONE --jbot /tmp/jbot
+    tools/jbotevolver/build.sh JBOTEVOLVER_CLONE /tmp/jbot-noisy noisy
+    python tools/authors_controllers.py --checkout JBOTEVOLVER_CLONE --jbot /tmp/jbot --jbot-noisy /tmp/jbot-noisy
 
 Figures measured with it: docs/simulator.md, "The authors' own controllers".
 """
@@ -48,6 +52,14 @@ NODES = {
     "rightturn": "turn-right",
 }
 PRIMITIVES = ("corridor", "leftturn", "rightturn")
+SOLVE_MAZE_STEPS = 1000
+# tools/jbot_compare.py's noise-free settings -> solve_maze_preprogrammed.conf's (d9539d0)
+NOISE = (
+    ("offsetnoise=0,", "offsetnoise=0.05,"),
+    ("noiseenabled=0", "noiseenabled=1"),
+    ("randomizeorientation=0,randomizex=0,randomizey=0,widthchange=0",
+     "randomizeorientation=20,randomizex=0.05,randomizey=0.05,widthchange=0.01"),
+)  # fmt: skip
 
 
 def parse_arguments(text: str) -> dict:
@@ -158,15 +170,12 @@ def solve_rates(tree_path: Path, name: str, end_on_collision: bool) -> tuple[flo
                  for fresh in (False, True))  # fmt: skip
 
 
-def side_by_side(jbot: Path, nodes: dict[str, list[float]], tree_path: Path) -> None:
-    """The Solve Maze stack in JBotEvolver d9539d0 and in hevo, noise off, the four light configurations."""
+def solve_maze_conf(nodes: dict[str, list[float]], noisy: bool = False) -> str:
+    """JBotEvolver's configuration of the double T-maze (tools/jbot_compare.py's, noise and start randomisation
+    off) with the authors' Solve Maze stack as the controller; `noisy` puts back solve_maze_preprogrammed.conf's
+    noise and randomisation (d9539d0: IR offset noise 0.05, noise enabled, heading +-20 degrees, position +-0.05 m,
+    width +-0.01 m)."""
     import jbot_compare as J
-
-    from hevo.evaluate import Subject
-    from hevo.pipeline import Resolver
-    from hevo.sim.kernel import simulate
-    from hevo.sim.world import SampleBuilder
-    from hevo.tree import load_tree
 
     nn = "evolutionaryrobotics.neuralnetworks."
     ir_in = f"EpuckIRNNInput=(classname={nn}inputs.EpuckIRNNInput,id=1)"
@@ -181,13 +190,55 @@ def side_by_side(jbot: Path, nodes: dict[str, list[float]], tree_path: Path) -> 
                   f"hiddennodes=10,inputs=({ir_in}{J.LIGHT_INPUT}),outputs=(SimpleNNOutput=(classname="
                   f"{nn}outputs.SimpleNNOutput,numberofoutputs=3))),subcontrollers=({kids})\n")  # fmt: skip
     stem, n, paths, mirror, _ = J.CASES["solve-maze"]
-    steps = 1000
-    text = J.CONF.format(hidden=10, steps=steps, maze=stem, n=n, paths=paths, mirror=mirror,
-                         light_sensor=J.LIGHT_SENSOR, light_input=J.LIGHT_INPUT).splitlines(keepends=True)  # fmt: skip
-    s = next(i for i, ln in enumerate(text) if ln.startswith("--controllers"))
-    e = next(i for i in range(s + 1, len(text)) if text[i].startswith("--"))
-    conf_text = "".join(text[:s]) + controller + "".join(text[e:])
+    text = J.CONF.format(hidden=10, steps=SOLVE_MAZE_STEPS, maze=stem, n=n, paths=paths, mirror=mirror,
+                         light_sensor=J.LIGHT_SENSOR, light_input=J.LIGHT_INPUT)  # fmt: skip
+    if noisy:
+        for off, on in NOISE:
+            if off not in text:
+                raise SystemExit(f"tools/jbot_compare.py's configuration has no {off!r} to turn on")
+            text = text.replace(off, on)
+    lines = text.splitlines(keepends=True)
+    s = next(i for i, ln in enumerate(lines) if ln.startswith("--controllers"))
+    e = next(i for i in range(s + 1, len(lines)) if lines[i].startswith("--"))
+    return "".join(lines[:s]) + controller + "".join(lines[e:])
 
+
+def java(jbot: Path, main: str, conf_text: str, genome: list[float], args: list[str]) -> list[str]:
+    """A runner of tools/jbotevolver/ on a configuration and a genome, `args` naming them "CONF" and "GENOME"."""
+    with tempfile.TemporaryDirectory() as d:
+        conf, gfile = Path(d) / "run.conf", Path(d) / "genome.txt"
+        conf.write_text(conf_text)
+        gfile.write_text(",".join(repr(v) for v in genome))
+        cp = (jbot / "classpath.txt").read_text().strip()
+        argv = [{"CONF": str(conf), "GENOME": str(gfile)}.get(a, a) for a in args]
+        res = subprocess.run(["java", "-cp", cp, main, *argv], cwd=jbot, capture_output=True, text=True,
+                             timeout=1800, check=True)  # fmt: skip
+    return res.stdout.splitlines()
+
+
+def jbot_posteval(jbot: Path, nodes: dict[str, list[float]], samples: int = 100) -> tuple[float, list[float]]:
+    """The Solve Maze stack post-evaluated by JBotEvolver d9539d0 with its noise (a build with `noisy`) as its
+    PostEvaluationTask does (solve_maze_preprogrammed.conf: 4 configurations x `samples`, sample i seeded
+    Random(i), solved when the fitness exceeds 1): the solve rate, and each configuration's."""
+    conf = solve_maze_conf(nodes, noisy=True)
+    lines = java(jbot, "PostEval", conf, nodes["solve-maze"], ["CONF", "GENOME", "4", str(samples)])
+    rows = np.array([[float(v) for v in ln.split()] for ln in lines if ln[:1].isdigit()])
+    solved = rows[:, 2] > 1.0
+    return float(solved.mean()), [float(solved[rows[:, 0] == c].mean()) for c in range(4)]
+
+
+def side_by_side(jbot: Path, nodes: dict[str, list[float]], tree_path: Path) -> None:
+    """The Solve Maze stack in JBotEvolver d9539d0 and in hevo, noise off, the four light configurations."""
+    import jbot_compare as J
+
+    from hevo.evaluate import Subject
+    from hevo.pipeline import Resolver
+    from hevo.sim.kernel import simulate
+    from hevo.sim.world import SampleBuilder
+    from hevo.tree import load_tree
+
+    conf_text = solve_maze_conf(nodes)
+    paths, steps = J.CASES["solve-maze"][2], SOLVE_MAZE_STEPS
     tree = load_tree(tree_path)
     spec = tree.nodes["solve-maze"]
     task = spec.make_task()
@@ -195,14 +246,7 @@ def side_by_side(jbot: Path, nodes: dict[str, list[float]], tree_path: Path) -> 
     print("\nSolve Maze stack, noise off: JBotEvolver d9539d0 and hevo in the four light configurations")
     print(f"  {'config':>6} {'end step':>12} {'fitness':>18} {'poses apart (m)':>16} {'first apart':>12}")
     for maze in range(4):
-        with tempfile.TemporaryDirectory() as d:
-            conf, gfile = Path(d) / "side.conf", Path(d) / "genome.txt"
-            conf.write_text(conf_text)
-            gfile.write_text(",".join(repr(v) for v in nodes["solve-maze"]))
-            cp = (jbot / "classpath.txt").read_text().strip()
-            res = subprocess.run(["java", "-cp", cp, "SideBySide", str(conf), str(maze), str(gfile)], cwd=jbot,
-                                 capture_output=True, text=True, timeout=300, check=True)  # fmt: skip
-        lines = res.stdout.splitlines()
+        lines = java(jbot, "SideBySide", conf_text, nodes["solve-maze"], ["CONF", str(maze), "GENOME"])
         rows = [int(v) for v in lines[0].split()[1:]]
         light_rows = [int(v) for v in lines[1].split()[1:]]
         table = np.array([[float(v) for v in ln.split()] for ln in lines[3:] if ln[:1].isdigit()])
@@ -227,6 +271,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--checkout", type=Path, required=True, help="a clone of github.com/BioMachinesLab/jbotevolver")
     ap.add_argument("--jbot", type=Path, help="tools/jbotevolver/build.sh's output: also run Solve Maze beside it")
+    ap.add_argument("--jbot-noisy", type=Path, metavar="DIR", help="build.sh CHECKOUT DIR noisy: JBotEvolver posteval")
     args = ap.parse_args()
     sys.path.insert(0, str(ROOT / "tools"))
     ours = {p.stem: json.loads(p.read_text()) for p in (TREE / "trained").glob("*.json")}
@@ -240,10 +285,19 @@ def main() -> int:
                 print(f"  {name:<16} {a[0]:>7.1%} / {a[1]:<6.1%} {b[0]:>8.1%} / {b[1]:<6.1%}")
             if args.jbot and "exit-room" in nodes:
                 side_by_side(args.jbot, nodes, tree_path)
+            if args.jbot_noisy and "exit-room" in nodes:
+                rate, per = jbot_posteval(args.jbot_noisy, nodes)
+                print(f"\nSolve Maze post-evaluated by JBotEvolver d9539d0, its noise and randomisation "
+                      f"(solve_maze_preprogrammed.conf), 100 samples per configuration: {rate:.1%} "
+                      f"({' '.join(f'{r:.0%}' for r in per)})")  # fmt: skip
     print("\nexamples/rescue-fig4's own selected results (collisions end samples):")
     for name in NODES.values():
         r = ours[name]
         print(f"  {name:<16} {r['best_solve_rate']:>7.1%} / {r.get('fresh_solve_rate', float('nan')):<6.1%}")
+    if args.jbot_noisy:
+        rate, per = jbot_posteval(args.jbot_noisy, {n: ours[n]["genome"] for n in ours})
+        print(f"  its Solve Maze post-evaluated by JBotEvolver d9539d0 as above: {rate:.1%} "
+              f"({' '.join(f'{r:.0%}' for r in per)})")  # fmt: skip
     return 0
 
 
