@@ -227,6 +227,34 @@ def jbot_posteval(jbot: Path, nodes: dict[str, list[float]], samples: int = 100)
     return float(solved.mean()), [float(solved[rows[:, 0] == c].mean()) for c in range(4)]
 
 
+def jbot_posteval_primitive(jbot: Path, task: str, genome: list[float], samples: int = 100) -> tuple[float, int]:
+    """A 4-3-2 primitive post-evaluated by JBotEvolver d9539d0 (a `noisy` build) in its task's mazes as the
+    authors' conf_examples (left_primitive.conf, corridor_primitive.conf) have it: path 0 of each maze, its noise
+    and randomisation.  Returns the solve rate and the number of configurations."""
+    import jbot_compare as J
+
+    stem, n, paths, mirror, _ = J.CASES[task]
+    conf = J.CONF.format(hidden=3, steps=300, maze=stem, n=n, paths=paths, mirror=mirror, light_sensor="",
+                         light_input="")  # fmt: skip
+    for off, on in NOISE:
+        conf = conf.replace(off, on)
+    lines = java(jbot, "PostEval", conf, genome, ["CONF", "GENOME", str(n * paths), str(samples)])
+    rows = np.array([[float(v) for v in ln.split()] for ln in lines if ln[:1].isdigit()])
+    return float((rows[:, 2] > 1.0).mean()), n * paths
+
+
+def path0_rates(name: str, result: dict) -> tuple[float, float, float]:
+    """A primitive's stored post-evaluation over the configurations on path 0 of their maze (JBotEvolver's):
+    the selected run's solve rate, the mean over runs and the best run's."""
+    from hevo.tree import load_tree
+
+    task = load_tree(TREE / "tree.yaml").nodes[name].make_task()
+    p = result["posteval"]
+    first = np.array([task.configs[c].path == 0 for c in p["posteval_configs"]])
+    rates = {r["run"]: float(np.mean(np.asarray(r["per_config_solve_rate"])[first])) for r in p["runs"]}
+    return rates[result["run"]], float(np.mean(list(rates.values()))), max(rates.values())
+
+
 def side_by_side(jbot: Path, nodes: dict[str, list[float]], tree_path: Path) -> None:
     """The Solve Maze stack in JBotEvolver d9539d0 and in hevo, noise off, the four light configurations."""
     import jbot_compare as J
@@ -298,6 +326,12 @@ def main() -> int:
         rate, per = jbot_posteval(args.jbot_noisy, {n: ours[n]["genome"] for n in ours})
         print(f"  its Solve Maze post-evaluated by JBotEvolver d9539d0 as above: {rate:.1%} "
               f"({' '.join(f'{r:.0%}' for r in per)})")  # fmt: skip
+        for name in ("follow-wall", "turn-left", "turn-right"):
+            rate, n = jbot_posteval_primitive(args.jbot_noisy, name, ours[name]["genome"])
+            sel, mean, best = path0_rates(name, ours[name])
+            print(f"  its {name} post-evaluated by JBotEvolver d9539d0 ({n} configurations, path 0 of each maze): "
+                  f"{rate:.1%}; hevo's post-evaluation of the same configurations {sel:.1%} (its runs: mean "
+                  f"{mean:.1%}, best {best:.1%})")  # fmt: skip
     return 0
 
 
