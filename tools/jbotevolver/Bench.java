@@ -5,45 +5,25 @@ import java.util.List;
 import java.util.Random;
 
 import evolutionaryrobotics.JBotEvolver;
-import evolutionaryrobotics.evaluationfunctions.EvaluationFunction;
-import evolutionaryrobotics.neuralnetworks.Chromosome;
-import simulation.Simulator;
-import simulation.robot.Robot;
 
 /* hevo's speed benchmark on JBotEvolver's side (tools/bench_sim.py --jbot drives it): every genome of a file (one
  * per line) on `samples` samples of a configuration file, one simulator per sample as JBotEvolver's evolution
  * builds them (taskexecutor.tasks.GenerationalTask: the configuration parsed once), on one thread.  A first pass
  * over the genomes warms the JVM; the second is timed.  Prints the robot steps simulated and the seconds. */
 public class Bench {
-    static long run(JBotEvolver jbot, List<double[]> genomes, int samples) throws Exception {
+    static long run(JBotEvolver jbot, List<double[]> genomes, int samples) {
         long steps = 0;
-        for (double[] genes : genomes) {
-            for (int s = 0; s < samples; s++) {
-                jbot.getArguments().get("--environment").setArgument("fitnesssample", s % 4);
-                Simulator sim = jbot.createSimulator(new Random(s));
-                ArrayList<Robot> robots = jbot.createRobots(sim);
-                jbot.setChromosome(robots, new Chromosome(genes, 0));
-                sim.addRobots(robots);
-                EvaluationFunction eval = EvaluationFunction.getEvaluationFunction(jbot.getArguments().get("--evaluation"));
-                sim.addCallback(eval);
-                sim.simulate();
-                steps += sim.getTime().longValue();
-            }
-        }
+        for (double[] genes : genomes)
+            for (int s = 0; s < samples; s++)
+                steps += Sample.run(jbot, genes, s % 4, new Random(s)).steps;
         return steps;
     }
 
     public static void main(String[] args) throws Exception {
         List<double[]> genomes = new ArrayList<double[]>();
-        for (String line : Files.readAllLines(Paths.get(args[1]))) {
-            if (line.trim().isEmpty())
-                continue;
-            String[] text = line.trim().split(",");
-            double[] genes = new double[text.length];
-            for (int i = 0; i < text.length; i++)
-                genes[i] = Double.parseDouble(text[i].trim());
-            genomes.add(genes);
-        }
+        for (String line : Files.readAllLines(Paths.get(args[1])))
+            if (!line.trim().isEmpty())
+                genomes.add(Sample.genes(line));
         int samples = Integer.parseInt(args[2]);
         JBotEvolver jbot = new JBotEvolver(new String[] { args[0] });
         run(jbot, genomes, samples);

@@ -19,10 +19,7 @@ import simulation.robot.sensors.EpuckLightSensor;
  * wheel speeds, collided (0/1), fitness. */
 public class SideBySide {
     public static void main(String[] args) throws Exception {
-        String[] text = new String(Files.readAllBytes(Paths.get(args[2]))).trim().split(",");
-        double[] genes = new double[text.length];
-        for (int i = 0; i < text.length; i++)
-            genes[i] = Double.parseDouble(text[i].trim());
+        double[] genes = Sample.genes(new String(Files.readAllBytes(Paths.get(args[2]))));
         JBotEvolver jbot = new JBotEvolver(new String[] { args[0] });
         jbot.getArguments().get("--environment").setArgument("fitnesssample", Integer.parseInt(args[1]));
         Simulator sim = jbot.createSimulator(new Random(1));

@@ -35,7 +35,7 @@ if [ "$noisy" != noisy ]; then
 fi
 cp="$(ls "$out"/JBotSim/*.jar "$out"/JBotEvolver/*.jar | tr '\n' ':')"
 find "$out/JBotSim/src" "$out/JBotEvolver/src" -name '*.java' > "$out/sources.txt"
-javac -nowarn -encoding UTF-8 -d "$out/classes" -cp "$cp" @"$out/sources.txt" "$here/SideBySide.java" "$here/RoomSensors.java" "$here/Bench.java" "$here/PostEval.java"
+javac -nowarn -encoding UTF-8 -d "$out/classes" -cp "$cp" @"$out/sources.txt" "$here/SideBySide.java" "$here/RoomSensors.java" "$here/Bench.java" "$here/PostEval.java" "$here/Sample.java"
 echo "$out/classes:$cp" > "$out/classpath.txt"
 cp -r "$here/../../hevo/data/mazes" "$out/mazes"
 echo "built $out"
