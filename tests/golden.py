@@ -7,7 +7,8 @@ noise off: the poses of every step.  test_sim.py compares today's simulator with
 by the simulator before the IR loop was made branch-free (72085ff), which left it unchanged; it was rewritten
 when the goal became JBotEvolver's middle square (three turn-left episodes end 4 steps later, no pose before),
 and again when the turn mazes' start heading became JBotEvolver's (turn-left only; follow-wall and exit-room
-unchanged), and when Exit Room's start moved near the room's centre (exit-room only).
+unchanged), when Exit Room's start moved near the room's centre (exit-room only), and when the turns took path 0
+of each maze only (turn-left only: its 8 samples are now mazes leftturn0-7, path 0).
 """
 
 from __future__ import annotations

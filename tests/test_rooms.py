@@ -333,15 +333,17 @@ def test_jbotevolvers_room_noise_is_added_then_multiplied():
 
 def test_fig4s_turn_right_crosses_to_the_other_room_from_beside_the_button():
     """The paper reuses Turn Right as Enter Corridor because the button is to the right of each door (§7): handed
-    the robot beside the start room's button, facing along the wall to the door, doors open, it must cross."""
+    the robot beside the start room's button, facing along the wall to the door, doors open, it must cross.
+    examples/rescue-fig4's shipped Turn Right (cleaning-fig8's Enter Corridor), current or evolving again."""
     from pathlib import Path
 
-    from hevo.pipeline import Resolver
+    from hevo.pipeline import Resolver, read_result
     from hevo.sim.world import REACHED_GOAL
     from hevo.tree import load_tree
 
-    tree = Path(__file__).resolve().parents[1] / "examples" / "cleaning-fig8" / "tree.yaml"
-    prog = compile_program(Resolver(load_tree(tree)).node("enter-corridor"))
+    tree = load_tree(Path(__file__).resolve().parents[1] / "examples" / "rescue-fig4" / "tree.yaml")
+    subject = Resolver(tree).subject("turn-right")
+    genome = np.asarray(read_result(tree, "turn-right")["genome"])[None]
     task = TASKS["change-room"]()
     batch = task.samples([keyed(11, 3, k) for k in range(60)], [0] * 60)
     rects = batch.rects.copy()
@@ -353,6 +355,6 @@ def test_fig4s_turn_right_crosses_to_the_other_room_from_beside_the_button():
         side = np.sign(bx)
         start[k] = (bx + side * (0.05 + 0.0375 + 0.03), by, -side * np.pi / 2 + jitter[k])
     b = dataclasses.replace(batch, rects=rects, start=start)
-    out, _ = simulate(np.zeros((1, 0)), b, program=prog, steps=1000, params=task.sim_params())
+    out, _ = simulate(genome, b, program=subject.program, steps=1000, params=task.sim_params())
     crossed = out.status == REACHED_GOAL
     assert crossed.mean() >= 0.95 and out.collisions.sum() == 0 and out.steps[crossed].max() <= 200

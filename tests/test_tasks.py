@@ -14,7 +14,7 @@ from hevo.sim.kernel import simulate
 from hevo.sim.world import COLLIDED, REACHED_GOAL, ROBOT_RADIUS, TIME_EXPIRED, WRONG_WAY
 from hevo.tasks import TASKS
 from hevo.tasks.fitness import f_exit_room, f_maze, path_progress
-from hevo.tasks.maze import WALL, first_turn, load_maze, shipped_mazes, turns_beside_straight_way
+from hevo.tasks.maze import WALL, first_turn, load_maze, maze_configs, shipped_mazes, turns_beside_straight_way
 from hevo.tree import load_tree
 
 
@@ -66,9 +66,21 @@ def test_double_t_maze_geometry():
     assert np.all(np.diff(b.light_start) == 2)  # two lights per light combination
 
 
+def test_turns_take_path_0_of_each_of_the_ten_mazes_as_jbotevolver():
+    """left_primitive.conf's `numberofmazes=10, numberofdifferentsamples=1`: TMazeEnvironment builds sample k in
+    maze leftturn(k mod 10) along its first S line only, in evolution and in post-evaluation."""
+    for name in ("turn-left", "turn-right"):
+        t = TASKS[name]()
+        names = [(c.maze.name.removesuffix("-mirror"), c.path) for c in t.configs]
+        assert names == [(f"leftturn{i}", 0) for i in range(10)]
+        assert t.train_configs == t.posteval_configs == list(range(10))
+    two = [c.maze.name for c in maze_configs([f"leftturn{i}" for i in range(10)]) if c.path == 1]
+    assert two == ["leftturn2", "leftturn3", "leftturn5", "leftturn6", "leftturn7"]  # the second paths left out
+
+
 def test_turn_right_is_the_mirror_of_turn_left():
     left, right = TASKS["turn-left"](), TASKS["turn-right"]()
-    assert left.n_configs == right.n_configs == 15
+    assert left.n_configs == right.n_configs == 10
     lm, rm = left.configs[0].maze, right.configs[0].maze
     assert np.array_equal(lm.cells[:, 0], -rm.cells[:, 0])
 
@@ -84,7 +96,7 @@ def mirrored_genome(genome: np.ndarray, layout: Layout) -> np.ndarray:
 
 
 def test_turn_right_runs_as_the_mirror_of_turn_left():
-    # Noise off, the shipped Turn Left network in its fifteen mazes and its mirror image in Turn Right's (the same
+    # Noise off, the shipped Turn Left network in its ten mazes and its mirror image in Turn Right's (the same
     # mazes mirrored, the start pose and each sensor's IR row and gain offset mirrored too) must drive mirrored
     # trajectories: the simulator has no handedness, so Turn Right's lower solve rate is evolution's spread
     tree = load_tree(Path(__file__).resolve().parents[1] / "examples" / "rescue-fig4" / "tree.yaml")
@@ -146,7 +158,7 @@ def test_driving_straight_up_the_corridor_reaches_no_goal_in_the_t_maze():
 
 def test_leaving_the_path_is_a_wrong_way():
     # leftturn3 path 1 heads east; driving west instead enters the other arm
-    t = TASKS["turn-left"]()
+    t = TASKS["turn-left"](TASKS["turn-left"].Opts(mazes=["leftturn3"]))  # both its paths
     cfg = next(i for i, c in enumerate(t.configs) if c.maze.name == "leftturn3" and c.path == 1)
     b = t.samples([keyed(1, 0, 0)], [cfg])
     b.start[0] = (0.0, -1.5, np.pi)
@@ -209,7 +221,7 @@ def _before_turn(batch, base, k, conf):
 @pytest.mark.parametrize("name", ["turn-left", "turn-right"])
 def test_turn_approach_starts_the_robot_close_to_its_turn_and_free(name):
     T = TASKS[name]
-    seeds, cfgs = [keyed(6, 0, k) for k in range(45)], [k % 15 for k in range(45)]
+    seeds, cfgs = [keyed(6, 0, k) for k in range(45)], [k % 10 for k in range(45)]
     base = T(T.Opts(rules="hevo-0.1")).samples(seeds, cfgs)  # facing the path's first step, as with an approach
     near = T(T.Opts(turn_approach=[0.05, 0.25])).samples(seeds, cfgs)
     assert np.allclose(near.start[:, 2], base.start[:, 2])
@@ -236,9 +248,9 @@ def test_turn_approach_starts_the_robot_close_to_its_turn_and_free(name):
 
 @pytest.mark.parametrize("name", ["turn-left", "turn-right", "follow-wall", "solve-maze"])
 def test_mazes_start_facing_up_as_jbotevolver_starts_them(name):
-    """JBotEvolver turns the robot to orientation=90 in every maze: in three turn mazes it faces its first
-    step's opposite (a dead end or the way it must not go), in four a side wall; the paths that lead up start
-    exactly as when facing the first step."""
+    """JBotEvolver turns the robot to orientation=90 in every maze: in two turn mazes (leftturn8, 9) it faces its
+    first step's opposite (a dead end or the way it must not go), in four (leftturn3-6) a side wall; the paths
+    that lead up start exactly as when facing the first step."""
     T = TASKS[name]
     n = T().n_configs
     seeds, cfgs = [keyed(6, 1, k) for k in range(6 * n)], [k % n for k in range(6 * n)]
@@ -255,8 +267,8 @@ def test_mazes_start_facing_up_as_jbotevolver_starts_them(name):
     ups = np.array([f == (0, 1) for f in first])
     assert np.array_equal(up.start[ups], along.start[ups])
     if name.startswith("turn"):
-        assert sum(first[c] == (0, -1) for c in range(n)) >= 3  # facing away from the way to go
-        assert sum(first[c][1] == 0 for c in range(n)) >= 4  # facing a side wall
+        assert sum(first[c] == (0, -1) for c in range(n)) == 2  # facing away from the way to go
+        assert sum(first[c][1] == 0 for c in range(n)) == 4  # facing a side wall
     else:
         assert ups.all()
 

@@ -147,11 +147,13 @@ def scratch_tree(where: Path, nodes: dict[str, list[float]]) -> Path:
             raise SystemExit(f"{name}: the authors' network has {len(g)} genes, hevo's node {len(r['genome'])}")
         r["genome"], r["hash"] = g, content_hash([r["layout"], g])
         p.write_text(json.dumps(r))
-    res = Resolver(load_tree(where / "tree.yaml"))
-    for name in ("solve-maze", "return-to-room"):  # their children changed: renew the keys they are valid under
+    # renew the keys they are valid under, children first: the arbitrators' children changed, and a primitive's
+    # task may have changed since this tree's result was evolved (the turns' configurations, 2026-12-25)
+    renew = {*nodes, "solve-maze", "return-to-room"}
+    for name in [n for n in load_tree(where / "tree.yaml").order() if n in renew]:
         p = where / "trained" / f"{name}.json"
         r = json.loads(p.read_text())
-        r["key"] = res.key(name)
+        r["key"] = Resolver(load_tree(where / "tree.yaml")).key(name)
         p.write_text(json.dumps(r))
     return where / "tree.yaml"
 
@@ -246,11 +248,15 @@ def jbot_posteval_primitive(jbot: Path, task: str, genome: list[float], samples:
 def path0_rates(name: str, result: dict) -> tuple[float, float, float]:
     """A primitive's stored post-evaluation over the configurations on path 0 of their maze (JBotEvolver's):
     the selected run's solve rate, the mean over runs and the best run's."""
+    from hevo.tasks.maze import maze_configs, split_entry
     from hevo.tree import load_tree
 
     task = load_tree(TREE / "tree.yaml").nodes[name].make_task()
     p = result["posteval"]
-    first = np.array([task.configs[c].path == 0 for c in p["posteval_configs"]])
+    configs = task.configs
+    if p["configs"] != len(configs):  # evolved before the turns took path 0 only: every path of each maze
+        configs = maze_configs([split_entry(m)[0] for m in task.opts.mazes], mirror=task.mirror)
+    first = np.array([configs[c].path == 0 for c in p["posteval_configs"]])
     rates = {r["run"]: float(np.mean(np.asarray(r["per_config_solve_rate"])[first])) for r in p["runs"]}
     return rates[result["run"]], float(np.mean(list(rates.values()))), max(rates.values())
 

@@ -493,11 +493,14 @@ def main() -> None:
     args.images.mkdir(parents=True, exist_ok=True)
     names = [n for n in args.experiments.split(",") if n]
     trees = {n: scaled(load_tree(ROOT / "examples" / n / "tree.yaml"), args.scale, args.work) for n in names}
-    for cleaning, rescue in (("cleaning", "rescue"), ("cleaning-fig8", "rescue-fig4")):
-        if args.scale != "shipped" and cleaning in trees and rescue in trees:
-            # the reused Turn Right comes from the rescue tree evolved at the same scale
-            other, target = trees[cleaning].references["enter-corridor"]
-            trees[cleaning].references["enter-corridor"] = (trees[rescue], target)
+    if args.scale != "shipped":
+        # a reused node (the cleaning trees' Turn Right, Fig. 8's Clean) comes from its tree evolved at the same
+        # scale when that tree is reproduced too (EXPERIMENTS lists it before the trees that reuse it)
+        by_path = {(ROOT / "examples" / n / "tree.yaml").resolve(): t for n, t in trees.items()}
+        for tree in trees.values():
+            for node, (other, target) in tree.references.items():
+                if other.path.resolve() in by_path:
+                    tree.references[node] = (by_path[other.path.resolve()], target)
     measured = {}
     for n, tree in trees.items():
         if not args.no_evolve:

@@ -8,8 +8,9 @@
 # Network sizes, steps and generations where the paper's text is silent come from the authors' own configs and
 # robot code (JBotEvolver conf_examples corridor_/left_/right_primitive at eb1d9fc: 3 hidden neurons, 300
 # steps, 100 generations; StatsMain.java: Exit Room 4-10-2, Solve Maze 6-10-3, Return to Room 4-10-3, the
-# main arbitrator 5-10-3).  The turns are evolved on the ten left-turn mazes (Turn Right on their mirror
-# images) and Follow Wall on the four corridors, as the paper did.  Fig. 4's own generation counts are in the
+# main arbitrator 5-10-3).  The turns are evolved on the ten left-turn mazes, path 0 of each as the authors'
+# left_primitive.conf has it (Turn Right on their mirror images), and Follow Wall on the four corridors, as the
+# paper did.  Fig. 4's own generation counts are in the
 # figure, not the text: the arbitrators' here (Solve Maze 300 as in solve_maze_preprogrammed.conf, Return to
 # Room the same 300 as its sibling over the same primitives, the main arbitrator 200) and Exit Room's 300 are
 # this project's choice (NOTES.md: at 100, Return to Room's fitness was still rising and capped the tree).

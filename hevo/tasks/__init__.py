@@ -241,7 +241,11 @@ class SolveMaze(MazeTask):
     default_steps = 1000
 
 
-LEFT_TURN_MAZES = [f"leftturn{i}" for i in range(10)]
+# path 0 of each of the ten turn mazes, as the paper's code evolved and post-evaluated the turns
+# (conf_examples/left_primitive.conf: `numberofmazes=10, numberofdifferentsamples=1`, so TMazeEnvironment.setup
+# builds sample k in maze k mod 10 along its first S line; post-evaluation `fitnesssamples=10`).  Five of the mazes
+# have a second path from the same start, which a network reading only its IR sensors cannot tell apart.
+LEFT_TURN_MAZES = [f"leftturn{i}:0" for i in range(10)]
 
 
 class TurnOpts(_maze_opts(LEFT_TURN_MAZES)):
@@ -257,7 +261,7 @@ class TurnOpts(_maze_opts(LEFT_TURN_MAZES)):
 
 
 class TurnLeft(MazeTask):
-    """Ten small mazes whose paths turn left, some with hard starting poses (paper §5.2.2)."""
+    """Ten small mazes whose paths turn left, some with hard starting poses (paper §5.2.2): path 0 of each."""
 
     name = "turn-left"
     Opts = TurnOpts
