@@ -1,6 +1,7 @@
 """hevo's simulator held to JBotEvolver d9539d0, the code the paper ran (tools/jbot_compare.py recorded its side).
 
-The evolved Turn Left, Turn Right and Follow Wall of examples/rescue-fig4 (their genomes as recorded), each in
+The evolved Turn Left, Turn Right and Follow Wall of examples/rescue-fig4 (their genomes as recorded: the turns
+the ones evolved on all fifteen turn paths, before they took JBotEvolver's ten), each in
 every maze of its task, four forward-driving random networks with light inputs in the double T-maze's four
 light configurations, and Fig. 6's hybrid controller (an arbitrator over JBotEvolver's corridor and turn
 behaviours, tools/jbot_compare.py `hybrid_genomes`) in the same four; noise and randomisation off on both sides,

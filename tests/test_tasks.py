@@ -96,14 +96,16 @@ def mirrored_genome(genome: np.ndarray, layout: Layout) -> np.ndarray:
 
 
 def test_turn_right_runs_as_the_mirror_of_turn_left():
-    # Noise off, the shipped Turn Left network in its ten mazes and its mirror image in Turn Right's (the same
-    # mazes mirrored, the start pose and each sensor's IR row and gain offset mirrored too) must drive mirrored
-    # trajectories: the simulator has no handedness, so Turn Right's lower solve rate is evolution's spread
+    # Noise off, a Turn Left network in its ten mazes and its mirror image in Turn Right's (the same mazes
+    # mirrored, the start pose and each sensor's IR row and gain offset mirrored too) must drive mirrored
+    # trajectories: the simulator has no handedness.  The networks: the shipped Turn Left, and the one evolved on
+    # all fifteen paths before (recorded in tests/data/jbotevolver-d9539d0.npz), which also fails some samples
+    from tools.jbot_compare import DATA
+
     tree = load_tree(Path(__file__).resolve().parents[1] / "examples" / "rescue-fig4" / "tree.yaml")
     res = Resolver(tree)
     left, right = res.subject("turn-left"), res.subject("turn-right")
     assert left.config.input_ids == right.config.input_ids  # [front right, right, left, front left]
-    genome = np.asarray(read_result(tree, "turn-left")["genome"])
     n = 4 * left.task.n_configs
     keys, cfgs = [keyed(11, 0, k) for k in range(n)], [k % left.task.n_configs for k in range(n)]
     bl, br = left.task.samples(keys, cfgs), right.task.samples(keys, cfgs)
@@ -117,13 +119,16 @@ def test_turn_right_runs_as_the_mirror_of_turn_left():
                           ir_table=subject.task.ir_table)  # fmt: skip
         return out, subject.task.fitness(out, batch, subject.config.max_steps)
 
-    ol, fl = run(left, genome, bl)
-    orr, fr = run(right, mirrored_genome(genome, Layout(4, left.config.hidden, 2)), br)
-    assert len(set(ol.status)) > 1  # the network both solves and fails some of these samples
-    np.testing.assert_array_equal(orr.status, ol.status)
-    np.testing.assert_array_equal(orr.steps, ol.steps)
-    np.testing.assert_allclose(orr.final_xy, ol.final_xy * [-1, 1], atol=1e-6)
-    np.testing.assert_allclose(fr, fl, atol=1e-6)
+    statuses = set()
+    for genome in (np.asarray(read_result(tree, "turn-left")["genome"]), np.load(DATA)["turn-left/0/0/genome"]):
+        ol, fl = run(left, genome, bl)
+        orr, fr = run(right, mirrored_genome(genome, Layout(4, left.config.hidden, 2)), br)
+        statuses |= set(ol.status)
+        np.testing.assert_array_equal(orr.status, ol.status)
+        np.testing.assert_array_equal(orr.steps, ol.steps)
+        np.testing.assert_allclose(orr.final_xy, ol.final_xy * [-1, 1], atol=1e-6)
+        np.testing.assert_allclose(fr, fl, atol=1e-6)
+    assert len(statuses) > 1  # samples solved and failed: the comparison covers both endings
 
 
 @pytest.mark.parametrize("name", sorted(TASKS))
