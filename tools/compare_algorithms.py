@@ -13,8 +13,9 @@ reported).  The algorithms:
     neat      NEAT over networks of the node's inputs and outputs, up to 16 hidden neurons and 256 links
     novelty   the paper's EA selecting by novelty alone (final positions, k = 15); best genome by fitness
 
-Writes docs/comparison.json and docs/img/comparison-*.png; `python tools/reproduce.py` puts them in
-docs/reproduction.md.  Resumable: the run directories under --work keep their checkpoints.
+Writes docs/comparison.json and docs/img/comparison-*.png (the subjects not in --subjects keep theirs);
+`python tools/reproduce.py` puts them in docs/reproduction.md.  Resumable: the run directories under --work keep
+their checkpoints.
 
     python tools/compare_algorithms.py [--runs 10] [--generations 50] [--population 50] [--samples 20]
                                        [--posteval 50] [--work runs/compare] [--subjects turn-left,hybrid-tmaze]
@@ -23,6 +24,7 @@ docs/reproduction.md.  Resumable: the run directories under --work keep their ch
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from pathlib import Path
@@ -111,9 +113,12 @@ def main() -> None:
     ap.add_argument("--images", type=Path, default=ROOT / "docs" / "img")
     args = ap.parse_args()
     args.algorithms = [a for a in args.algorithms.split(",") if a]
-    result = {name: run_subject(name, args) for name in args.subjects.split(",") if name}
+    ran = {name: run_subject(name, args) for name in args.subjects.split(",") if name}
+    # the subjects not run this time keep their results from the file (a changed task re-runs only its subject)
+    result = json.loads(args.out.read_text()) if args.out.exists() else {}
+    result = {name: ran.get(name, result.get(name)) for name in SUBJECTS if name in ran or name in result}
     args.images.mkdir(parents=True, exist_ok=True)
-    for name, r in result.items():
+    for name, r in ran.items():
         algs = r["algorithms"]
         plots.fitness_trajectories({a: {"best": v["history_best"]} for a, v in algs.items()},
                                    args.images / f"comparison-{name}-fitness.png")  # fmt: skip
