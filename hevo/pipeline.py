@@ -110,6 +110,28 @@ class Resolver:
         res = self._others.setdefault(other.path.resolve(), Resolver(other))
         return res, target
 
+    def _run_score(self, name: str) -> dict:
+        """The post-evaluation entry of the run a reference names (its target must have a current result)."""
+        spec = self.tree.nodes[name]
+        assert isinstance(spec, ReferenceConfig) and spec.run is not None
+        res, target = self._other(name)
+        runs = {int(x["run"]): x for x in read_result(res.tree, target)["posteval"].get("runs", [])}
+        path = result_path(res.tree, target)
+        if spec.run not in runs or "genome" not in runs[spec.run]:
+            raise ConfigError(
+                f"{self.tree.path}: node {name!r} reuses run {spec.run} of {target!r}, but {path} does not keep that "
+                f"run's genome (results written before hevo kept every run's); evolve {target!r} again"
+            )
+        return runs[spec.run]
+
+    def _run_genome(self, name: str) -> np.ndarray:
+        g = np.asarray(self._run_score(name)["genome"], dtype=np.float64)
+        if g.ndim != 1 or not np.all(np.isfinite(g)):
+            res, target = self._other(name)
+            raise ConfigError(f"{result_path(res.tree, target)}: run {self._run_score(name)['run']}'s genome is not "
+                              f"a list of finite genes")  # fmt: skip
+        return g
+
     # ---- keys
     def result_hash(self, name: str) -> str | None:
         """What a parent's key depends on: the hash of this node's current result (None: not available)."""
@@ -122,7 +144,9 @@ class Resolver:
             return content_hash(what + (["sets the wheels"] if node.direct else []))
         if isinstance(spec, ReferenceConfig):
             res, target = self._other(name)
-            return res.result_hash(target)
+            if spec.run is None or res.result_hash(target) is None:
+                return res.result_hash(target)
+            return content_hash([read_result(res.tree, target)["layout"], self._run_genome(name).tolist()])
         r = read_result(self.tree, name)
         key = self.key(name)
         return r["hash"] if r is not None and key is not None and r["key"] == key else None
@@ -164,6 +188,12 @@ class Resolver:
                 )
             n = res.node(target)
             n.name = name
+            if spec.run is not None:
+                g = self._run_genome(name)
+                if len(g) != n.param_length():
+                    raise ConfigError(f"{result_path(res.tree, target)}: run {spec.run}'s genome has {len(g)} genes, "
+                                      f"the node needs {n.param_length()}")  # fmt: skip
+                n.params = g
             return n
         kids = [self.node(c) for c in spec.children]
         params = None
@@ -210,10 +240,14 @@ class Resolver:
         if isinstance(spec, ReferenceConfig):
             res, target = self._other(name)
             st = res.status(target)
-            detail = f"{target} of {spec.tree}"
-            return NodeStatus(
-                name, "reference", st.state, detail, st.best_solve_rate, st.mean_solve_rate, st.fresh_solve_rate
-            )
+            if spec.run is None or st.state != DONE:
+                detail = f"{target} of {spec.tree}"
+                return NodeStatus(
+                    name, "reference", st.state, detail, st.best_solve_rate, st.mean_solve_rate, st.fresh_solve_rate
+                )
+            score = self._run_score(name)
+            return NodeStatus(name, "reference", st.state, f"{target} run {spec.run} of {spec.tree}",
+                              score["solve_rate"], st.mean_solve_rate, score.get("fresh_solve_rate"))  # fmt: skip
         r = read_result(self.tree, name)
         key = self.key(name)
         if r is not None and key is not None and r["key"] == key:

@@ -25,6 +25,7 @@ class RunScore:
     crossings_mean: float
     fresh_solve_rate: float  # on the fresh samples, which selection never sees
     fresh_fitness_mean: float
+    genome: list[float]  # the run's best genome, the one scored: a reference node may reuse it (docs/tree.md)
 
 
 def load_node_dir(out: Path) -> NodeConfig:
@@ -74,6 +75,7 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None, ru
                 crossings_mean=float(ev.outcomes.crossings[i * batch.size : (i + 1) * batch.size].mean()),
                 fresh_solve_rate=float(fresh.solved[i].mean()),
                 fresh_fitness_mean=float(fresh.fitness[i].mean()),
+                genome=s.best_genome.tolist(),
             )
         )
     if task.select_by == "fitness":

@@ -65,6 +65,9 @@ class ReferenceConfig(_Strict):
     kind: Literal["reference"]
     tree: str  # path of the other tree.yaml, relative to this file
     node: str | None = None  # default: the same name
+    # default: the selected run; another run's best genome (kept in the node's post-evaluation) is a deviation to
+    # label, e.g. when the selected one does not do what the reuse needs
+    run: int | None = Field(default=None, ge=0)
 
 
 NodeSpec = NodeConfig | PreprogrammedConfig | ReferenceConfig
@@ -268,6 +271,14 @@ def load_tree(path: str | Path, _seen: tuple[Path, ...] = ()) -> Tree:
                     f"{where('nodes', name, 'node')}: nodes.{name}: tree {other_path} has no node {target!r} "
                     f"(it has {', '.join(other.nodes)})"
                 )
+            if spec.run is not None:
+                tspec = other.nodes[target]
+                if not isinstance(tspec, NodeConfig):
+                    raise ConfigError(f"{where('nodes', name, 'run')}: nodes.{name}.run: {target!r} of {other_path} "
+                                      f"is not an evolved node; only evolved nodes have runs")  # fmt: skip
+                if spec.run >= tspec.evolution.runs:
+                    raise ConfigError(f"{where('nodes', name, 'run')}: nodes.{name}.run: expected a run of {target!r} "
+                                      f"(0 to {tspec.evolution.runs - 1}), got {spec.run}")  # fmt: skip
             references[name] = (other, target)
     work = Path(head.work) if head.work else Path("runs") / head.tree
     return Tree(

@@ -331,22 +331,20 @@ def test_jbotevolvers_room_noise_is_added_then_multiplied():
     assert got.std() == pytest.approx(np.hypot(0.01, 0.05 * v), rel=0.08)
 
 
-def test_fig4s_turn_right_crosses_to_the_other_room_from_beside_the_button():
+def test_fig8s_enter_corridor_crosses_to_the_other_room_from_beside_the_button():
     """The paper reuses Turn Right as Enter Corridor because the button is to the right of each door (§7): handed
-    the robot beside the start room's button, facing along the wall to the door, doors open, a Turn Right that
-    transfers must cross.  The arena allows it: the network is examples/rescue-fig4's Turn Right evolved on all
-    fifteen turn configurations (run 8, recorded in tests/data/jbotevolver-d9539d0.npz).  Whether a given run's
-    Turn Right transfers is evolution's outcome, not the arena's (examples/cleaning-fig8/NOTES.md)."""
+    the robot beside the start room's button, facing along the wall to the door, doors open, the Turn Right that
+    examples/cleaning-fig8 reuses must cross.  Whether a given run's Turn Right transfers is evolution's outcome,
+    not the arena's: the selected run of examples/rescue-fig4 does not, so the tree names one that does (a
+    labelled deviation, examples/cleaning-fig8/NOTES.md)."""
     from pathlib import Path
 
     from hevo.pipeline import Resolver
     from hevo.sim.world import REACHED_GOAL
     from hevo.tree import load_tree
-    from tools.jbot_compare import DATA
 
-    tree = load_tree(Path(__file__).resolve().parents[1] / "examples" / "rescue-fig4" / "tree.yaml")
-    subject = Resolver(tree).subject("turn-right")
-    genome = np.load(DATA)["turn-right/0/0/genome"][None]
+    tree = load_tree(Path(__file__).resolve().parents[1] / "examples" / "cleaning-fig8" / "tree.yaml")
+    program = Resolver(tree).program("enter-corridor")
     task = TASKS["change-room"]()
     batch = task.samples([keyed(11, 3, k) for k in range(60)], [0] * 60)
     rects = batch.rects.copy()
@@ -358,6 +356,6 @@ def test_fig4s_turn_right_crosses_to_the_other_room_from_beside_the_button():
         side = np.sign(bx)
         start[k] = (bx + side * (0.05 + 0.0375 + 0.03), by, -side * np.pi / 2 + jitter[k])
     b = dataclasses.replace(batch, rects=rects, start=start)
-    out, _ = simulate(genome, b, program=subject.program, steps=1000, params=task.sim_params())
+    out, _ = simulate(np.zeros((1, 0)), b, program=program, steps=1000, params=task.sim_params())
     crossed = out.status == REACHED_GOAL
     assert crossed.mean() >= 0.95 and out.collisions.sum() == 0 and out.steps[crossed].max() <= 200

@@ -238,6 +238,52 @@ work: work2
         load_tree(write(tmp_path, bad, "bad.yaml"))
 
 
+def test_a_reference_may_name_another_run_of_the_node(tmp_path):
+    """`run:` reuses that run's best genome, kept in the result's post-evaluation; the parent's key follows it."""
+    write(tmp_path, TREE.replace("runs: 1,", "runs: 2,"), "base.yaml")
+    evolve_tree(load_tree(tmp_path / "base.yaml"), only="left")
+    result = json.loads((tmp_path / "trained" / "left.json").read_text())
+    other_run = 1 - result["run"]
+    kept = {x["run"]: x["genome"] for x in result["posteval"]["runs"]}
+    assert kept[result["run"]] == result["genome"] and kept[other_run] != result["genome"]
+    reuse = f"""\
+tree: reuse
+root: top
+work: work2
+{DEFAULTS}nodes:
+  top:
+    kind: evolved-arbitrator
+    task: turn-right
+    inputs: {IR}
+    children: [borrowed, fw]
+  borrowed: {{kind: reference, tree: base.yaml, node: left, run: {other_run}}}
+  fw: {{kind: preprogrammed, behaviour: follow-wall}}
+"""
+    p = write(tmp_path, reuse, "reuse.yaml")
+    res = Resolver(load_tree(p))
+    node = res.node("borrowed")
+    assert np.array_equal(node.params, kept[other_run])
+    named = res.result_hash("borrowed")
+    selected = Resolver(load_tree(write(tmp_path, reuse.replace(f", run: {other_run}", ""), "sel.yaml")))
+    assert named != selected.result_hash("borrowed")  # a parent evolved over one run is stale over the other
+    st = res.status("borrowed")
+    assert st.state == "done" and f"left run {other_run} of base.yaml" == st.detail
+    named_run = f"node: left, run: {other_run}"
+    for bad, msg in (
+        ("node: left, run: 2", r"nodes.borrowed.run: expected a run of 'left' \(0 to 1\), got 2"),
+        ("node: left, run: -1", r"borrowed.*run"),
+        ("node: fw, run: 0", r"not an evolved node"),
+    ):
+        with pytest.raises(ConfigError, match=msg):
+            load_tree(write(tmp_path, reuse.replace(named_run, bad), "bad.yaml"))
+    # a result written before every run's genome was kept: a clear error, not a traceback
+    for x in result["posteval"]["runs"]:
+        del x["genome"]
+    (tmp_path / "trained" / "left.json").write_text(json.dumps(result))
+    with pytest.raises(ConfigError, match=rf"reuses run {other_run} of 'left'.*does not keep that run's genome"):
+        Resolver(load_tree(p)).node("borrowed")
+
+
 def test_small_hybrid_tmaze_evolution_improves_over_random(tmp_path):
     text = (ROOT / "examples" / "tmaze-hybrid" / "tree.yaml").read_text()
     text = text.replace("results: trained", f"results: {tmp_path / 'trained'}\nwork: {tmp_path / 'work'}")

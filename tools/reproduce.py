@@ -501,6 +501,8 @@ def main() -> None:
             for node, (other, target) in tree.references.items():
                 if other.path.resolve() in by_path:
                     tree.references[node] = (by_path[other.path.resolve()], target)
+                    # a run named in the shipped tree was chosen among the shipped runs: here, the selected one
+                    tree.nodes[node] = tree.nodes[node].model_copy(update={"run": None})
     measured = {}
     for n, tree in trees.items():
         if not args.no_evolve:

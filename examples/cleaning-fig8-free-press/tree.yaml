@@ -10,7 +10,7 @@
 #   open-door  ->  move-to-button | push-button (preprogrammed, offline, 1 cycle a press)
 #
 # Clean and Move to Button do not press the button: they are examples/cleaning-fig8's, and Enter Corridor is
-# examples/rescue-fig4's Turn Right, as there.  Open Door, Change Room and the main arbitrator are evolved again,
+# examples/rescue-fig4's Turn Right (run 5), as there.  Open Door, Change Room and the main arbitrator are evolved again,
 # with examples/cleaning-fig8's inputs, sizes, steps and scale.
 #
 # Regenerate the results (trained/): hevo evolve examples/cleaning-fig8-free-press/tree.yaml   (resumes where
@@ -62,3 +62,6 @@ nodes:
     kind: reference
     tree: ../rescue-fig4/tree.yaml
     node: turn-right
+    # a labelled deviation: the selected run (9) does not cross from beside the button; run 5 (98.2 % of the
+    # turn mazes, 97.7 % fresh, against run 9's 98.9 / 97.5 %) crosses every time (cleaning-fig8/NOTES.md)
+    run: 5

@@ -11,7 +11,8 @@
 # conf_examples at eb1d9fc: go_to_button_primitive 4 IR + 2 button, 5 hidden, 300 steps; forage_primitive 4 IR +
 # 8 dust, 5 hidden, 3000 steps); no config exists for Open Door, Change Room or the main arbitrator (10 hidden,
 # this project's steps).  Enter Corridor is the paper's reuse of Section 5's Turn Right: here the one of the
-# faithful rescue tree (examples/rescue-fig4), which must be evolved first.  Generations (100 everywhere) are
+# faithful rescue tree (examples/rescue-fig4), which must be evolved first; its run 5, not the selected run 9,
+# which does not cross from beside the button (a labelled deviation, NOTES.md).  Generations (100 everywhere) are
 # JBotEvolver's template default, the paper's text gives none.  examples/cleaning is the earlier tree at a
 # reduced scale and under hevo 0.1's rules.
 #
@@ -71,3 +72,6 @@ nodes:
     kind: reference
     tree: ../rescue-fig4/tree.yaml
     node: turn-right
+    # a labelled deviation: the selected run (9) does not cross from beside the button; run 5 (98.2 % of the
+    # turn mazes, 97.7 % fresh, against run 9's 98.9 / 97.5 %) crosses every time (cleaning-fig8/NOTES.md)
+    run: 5
