@@ -120,7 +120,8 @@ class Resolver:
         if spec.run not in runs or "genome" not in runs[spec.run]:
             raise ConfigError(
                 f"{self.tree.path}: node {name!r} reuses run {spec.run} of {target!r}, but {path} does not keep that "
-                f"run's genome (results written before hevo kept every run's); evolve {target!r} again"
+                f"run's genome (results written before hevo kept every run's); delete it and run `hevo evolve "
+                f"{res.tree.path} --only {target}` (with the node's run directories kept, that only selects again)"
             )
         return runs[spec.run]
 

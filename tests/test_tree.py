@@ -282,6 +282,10 @@ work: work2
     (tmp_path / "trained" / "left.json").write_text(json.dumps(result))
     with pytest.raises(ConfigError, match=rf"reuses run {other_run} of 'left'.*does not keep that run's genome"):
         Resolver(load_tree(p)).node("borrowed")
+    # as the error says: deleted and evolved again from the kept run directories, it is selected again, the same
+    (tmp_path / "trained" / "left.json").unlink()
+    assert evolve_tree(load_tree(tmp_path / "base.yaml"), only="left") == ["left"]
+    assert Resolver(load_tree(p)).result_hash("borrowed") == named
 
 
 def test_small_hybrid_tmaze_evolution_improves_over_random(tmp_path):
