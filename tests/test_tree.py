@@ -208,9 +208,9 @@ def test_derived_fitness_validation(tmp_path):
     assert spec.valid_masks()[:3].tolist() == [0b010, 0b001, 0b110]
 
 
-def test_reference_to_another_trees_node(tmp_path):
-    write(tmp_path, TREE, "base.yaml")
-    other = f"""\
+def reusing(target: str) -> str:
+    """A tree whose arbitrator has a reference to base.yaml's node as a child (`target`: its `node`, `run`)."""
+    return f"""\
 tree: reuse
 root: top
 work: work2
@@ -220,9 +220,14 @@ work: work2
     task: turn-right
     inputs: {IR}
     children: [borrowed, fw]
-  borrowed: {{kind: reference, tree: base.yaml, node: left}}
+  borrowed: {{kind: reference, tree: base.yaml, {target}}}
   fw: {{kind: preprogrammed, behaviour: follow-wall}}
 """
+
+
+def test_reference_to_another_trees_node(tmp_path):
+    write(tmp_path, TREE, "base.yaml")
+    other = reusing("node: left")
     p = write(tmp_path, other, "reuse.yaml")
     with pytest.raises(ConfigError, match=r"refers to 'left' of .*base.yaml, which has no current result"):
         evolve_tree(load_tree(p))
@@ -246,19 +251,7 @@ def test_a_reference_may_name_another_run_of_the_node(tmp_path):
     other_run = 1 - result["run"]
     kept = {x["run"]: x["genome"] for x in result["posteval"]["runs"]}
     assert kept[result["run"]] == result["genome"] and kept[other_run] != result["genome"]
-    reuse = f"""\
-tree: reuse
-root: top
-work: work2
-{DEFAULTS}nodes:
-  top:
-    kind: evolved-arbitrator
-    task: turn-right
-    inputs: {IR}
-    children: [borrowed, fw]
-  borrowed: {{kind: reference, tree: base.yaml, node: left, run: {other_run}}}
-  fw: {{kind: preprogrammed, behaviour: follow-wall}}
-"""
+    reuse = reusing(f"node: left, run: {other_run}")
     p = write(tmp_path, reuse, "reuse.yaml")
     res = Resolver(load_tree(p))
     node = res.node("borrowed")
