@@ -794,20 +794,35 @@ def status(tree_file, as_json, scale) -> None:
 
 
 @main.command()
-@click.argument("directory", type=click.Path(file_okay=False))
+@click.argument("target", metavar="DIRECTORY|TREE.yaml", type=click.Path())
+@click.option("--node", help="tree file: the evolved node whose runs to score (finished or not)")
 @click.option("--samples", type=int, help="samples per environment configuration (default from the config: 100)")
 @click.option("--json", "as_json", is_flag=True, help="print the result as one JSON object")
 @click.option("--threads", type=int, help="compiled-kernel threads (default: all cores)")
-def posteval(directory, samples, as_json, threads) -> None:
-    """Post-evaluate the best genome of every run in DIRECTORY (the --out of `hevo evolve`)."""
+def posteval(target, node, samples, as_json, threads) -> None:
+    """Post-evaluate the best genome of every run in DIRECTORY (the --out of `hevo evolve NODE.yaml`), or of a
+    tree's node: its runs so far, while the tree evolves (OUT/posteval.json; selection writes it again)."""
 
     from hevo.posteval import posteval as run_posteval
 
     if samples is not None and samples < 1:
         _fail("--samples must be at least 1")
+    if not Path(target).exists():
+        _fail(f"{target}: no such result directory or tree file")
+    is_dir = Path(target).is_dir()
+    if not is_dir and node is None:
+        _fail(f"{target}: a tree file needs --node NODE (or give a node's result directory)")
+    if is_dir and node is not None:
+        _fail(f"{target}: --node goes with a tree file, not a result directory")
     try:
         _threads(threads)
-        result = run_posteval(Path(directory), samples)
+        if is_dir:
+            result = run_posteval(Path(target), samples)
+        else:
+            from hevo.pipeline import Resolver, posteval_node
+            from hevo.tree import load_tree
+
+            result = posteval_node(Resolver(load_tree(target)), node, samples)
     except ConfigError as exc:
         _fail(str(exc))
     if as_json:

@@ -440,6 +440,23 @@ def select_node(res: Resolver, name: str) -> dict:
     return result
 
 
+def posteval_node(res: Resolver, name: str, samples: int | None = None) -> dict:
+    """Post-evaluate the runs of a tree's node so far (finished or not: each run's best genome of its last
+    generation), as selection will once every run is done; nothing is selected."""
+    spec = res.tree.nodes.get(name)
+    if not isinstance(spec, NodeConfig):
+        evolved = [n for n, s in res.tree.nodes.items() if isinstance(s, NodeConfig)]
+        raise ConfigError(f"{res.tree.path}: no evolved node {name!r} (evolved nodes: {', '.join(evolved)})")
+    waiting = [c for c in spec.depends if res.result_hash(c) is None]
+    if waiting:
+        raise ConfigError(f"{res.tree.path}: {name!r} waits for {', '.join(waiting)}; it has no runs to score yet")
+    out = res.work_dir(name)
+    runs = [r for r in range(spec.evolution.runs) if (out / f"run-{r:02d}" / "checkpoint.npz").exists()]
+    if not runs:
+        raise ConfigError(f"{out}: no run of {name!r} has finished a generation yet; run `hevo evolve` first")
+    return posteval_subject(res.subject(name), out, samples, runs=runs)
+
+
 def evolve_node(res: Resolver, name: str, progress: Progress | None = None, fresh: bool = False) -> dict:
     """All runs of one node (resumed where they stopped), their post-evaluation, and the selected result."""
     spec = res.tree.nodes[name]

@@ -40,7 +40,7 @@ def load_node_dir(out: Path) -> NodeConfig:
 def posteval(out: Path, samples: int | None = None) -> dict:
     """Post-evaluate the runs of a stand-alone node's result directory (the --out of `hevo evolve NODE.yaml`)."""
     if "tree" in read_node_json(out):
-        raise ConfigError(f"{out} belongs to a tree; `hevo evolve TREE.yaml` post-evaluates its nodes")
+        raise ConfigError(f"{out} belongs to a tree; `hevo posteval TREE.yaml --node NODE` scores its runs so far")
     return posteval_subject(Subject.primitive(load_node_dir(out)), out, samples)
 
 

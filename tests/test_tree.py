@@ -4,6 +4,7 @@ evolution that learns."""
 
 import json
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -464,3 +465,25 @@ def test_status_counts_the_generations_done_and_estimates_the_rest(tmp_path):
     text = _progress_text(node, tmp_path)
     assert re.fullmatch(r"1/6 generations, ~\d+ min left", text), text
     assert [human_duration(s) for s in (5, 150, 7100, 7300)] == ["~1 min", "~2 min", "~118 min", "~2.0 h"]
+
+
+def test_posteval_scores_a_tree_nodes_runs_so_far(tmp_path, monkeypatch):
+    """`hevo posteval TREE.yaml --node NODE` scores the runs there are, finished or not, as selection would."""
+    monkeypatch.chdir(tmp_path)
+    p = write(tmp_path, TREE.replace("runs: 1,", "runs: 2,"))
+    evolve_tree(load_tree(p), only="left")
+    shutil.rmtree(next((tmp_path / "work" / "left").iterdir()) / "run-01")  # as if run 1 had not started
+    r = CliRunner().invoke(main, ["posteval", str(p), "--node", "left", "--json", "--threads", "1"])
+    assert r.exit_code == 0, r.output
+    got = json.loads(r.output)
+    assert [x["run"] for x in got["runs"]] == [0] and got["best_run"] == 0
+    selected = json.loads((tmp_path / "trained" / "left.json").read_text())["posteval"]["runs"][0]
+    assert got["runs"][0]["solve_rate"] == selected["solve_rate"]
+    for args, msg in (
+        ([str(p)], "a tree file needs --node"),
+        ([str(p), "--node", "fw"], "no evolved node 'fw'"),
+        ([str(p), "--node", "top"], "'top' waits for"),
+        (["nothing.yaml", "--node", "left"], "no such result directory or tree file"),
+    ):
+        r = CliRunner().invoke(main, ["posteval", *args])
+        assert r.exit_code != 0 and msg in r.output and "Traceback" not in r.output, r.output
