@@ -828,13 +828,15 @@ def posteval(target, node, samples, as_json, threads) -> None:
     if as_json:
         click.echo(dumps(result))
         return
+    milestones = result.get("milestones", [])
     table = Table(title=f"{result['node']}: {result['samples_per_config']} samples x {result['configs']} configs")
-    for col in ("run", "generation", "solve rate", "fitness mean ± sd", "fresh samples"):
+    for col in ("run", "generation", "solve rate", "fitness mean ± sd", "fresh samples", *milestones):
         table.add_column(col, justify="right")
     for s in result["runs"]:
         table.add_row(
             str(s["run"]), str(s["generation"]), f"{100 * s['solve_rate']:.1f} %",
             f"{s['fitness_mean']:.3f} ± {s['fitness_sd']:.3f}", f"{100 * s['fresh_solve_rate']:.1f} %",
+            *(f"{100 * v:.1f} %" for v in s["fresh_milestone_rates"]),
         )  # fmt: skip
     Console().print(table)
     click.echo(
@@ -842,6 +844,9 @@ def posteval(target, node, samples, as_json, threads) -> None:
         f"({100 * result['fresh_best_solve_rate']:.1f} % on fresh samples); "
         f"mean over runs {100 * result['mean_solve_rate']:.1f} % ({100 * result['fresh_mean_solve_rate']:.1f} %)"
     )
+    if milestones:  # the paper's figures for the monolithic network: means over runs, of each milestone
+        parts = zip(milestones, result["fresh_mean_milestone_rates"], strict=True)
+        click.echo("mean over runs on fresh samples: " + ", ".join(f"{m} {100 * v:.1f} %" for m, v in parts))
 
 
 if __name__ == "__main__":

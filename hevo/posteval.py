@@ -25,7 +25,14 @@ class RunScore:
     crossings_mean: float
     fresh_solve_rate: float  # on the fresh samples, which selection never sees
     fresh_fitness_mean: float
+    milestone_rates: list[float]  # share of the samples past each of the task's milestones (the rescue's phases)
+    fresh_milestone_rates: list[float]
     genome: list[float]  # the run's best genome, the one scored: a reference node may reuse it (docs/tree.md)
+
+
+def milestone_rates(phase: np.ndarray, milestones: tuple[str, ...]) -> list[float]:
+    """Of samples that ended in `phase`, the share past each milestone: milestone k is phase k + 1 reached."""
+    return [float((phase >= k + 1).mean()) for k in range(len(milestones))]
 
 
 def load_node_dir(out: Path) -> NodeConfig:
@@ -60,6 +67,7 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None, ru
     ev = evaluate(subject, genomes, batch)
     fresh = evaluate(subject, genomes, posteval_samples(subject, per_config, fresh=True))
     scores = []
+    n = batch.size  # outcomes are genome-major: genome i's samples are rows i * n to (i + 1) * n
     for i, (r, s) in enumerate(zip(runs, states, strict=True)):
         per_cfg = [float(ev.solved[i, batch.cfg == c].mean()) for c in task.posteval_configs]
         per_cfg_fit = [float(ev.fitness[i, batch.cfg == c].mean()) for c in task.posteval_configs]
@@ -72,9 +80,11 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None, ru
                 fitness_sd=float(ev.fitness[i].std()),
                 per_config_solve_rate=per_cfg,
                 per_config_fitness=per_cfg_fit,
-                crossings_mean=float(ev.outcomes.crossings[i * batch.size : (i + 1) * batch.size].mean()),
+                crossings_mean=float(ev.outcomes.crossings[i * n : (i + 1) * n].mean()),
                 fresh_solve_rate=float(fresh.solved[i].mean()),
                 fresh_fitness_mean=float(fresh.fitness[i].mean()),
+                milestone_rates=milestone_rates(ev.outcomes.phase[i * n : (i + 1) * n], task.milestones),
+                fresh_milestone_rates=milestone_rates(fresh.outcomes.phase[i * n : (i + 1) * n], task.milestones),
                 genome=s.best_genome.tolist(),
             )
         )
@@ -98,6 +108,8 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None, ru
         "fresh_best_solve_rate": best.fresh_solve_rate,
         "fresh_mean_solve_rate": float(np.mean([s.fresh_solve_rate for s in scores])),
         "fresh_best_fitness": best.fresh_fitness_mean,
+        "milestones": list(task.milestones),
+        "fresh_mean_milestone_rates": [float(np.mean(col)) for col in zip(*(s.fresh_milestone_rates for s in scores))],
     }
     atomic_write(out / "posteval.json", (dumps(result, indent=2) + "\n").encode())
     return result

@@ -120,6 +120,41 @@ def test_evolve_then_posteval_json(tmp_path):
     assert data["fresh_best_solve_rate"] == data["runs"][data["best_run"]]["fresh_solve_rate"]
 
 
+def test_posteval_reports_the_rescues_milestones_as_the_paper_did(tmp_path):
+    """The monolithic network's figures (paper §5.1) are milestones: left the room, found the teammate, whole task,
+    each a mean over runs; posteval keeps them per run, on both sample sets, and the docs' example has real keys."""
+    from hevo.evaluate import Subject, evaluate, posteval_samples
+    from hevo.evolve import load_run
+    from hevo.posteval import milestone_rates
+
+    assert milestone_rates(np.array([0, 1, 2, 2, 1, 0, 0, 2]), ("a", "b")) == [5 / 8, 3 / 8]
+    p = tmp_path / "m.yaml"
+    p.write_text(
+        "name: m\ntask: rescue\ninputs: [ir_front_right, ir_right, ir_left, ir_front_left, light_left, light_right,"
+        " near_robot]\nhidden: 3\nsteps: 400\nevolution: {generations: 1, runs: 2, population: 8, samples: 1}\n"
+    )
+    out = tmp_path / "o"
+    assert run_cli("evolve", str(p), "--out", str(out), "--threads", "1").exit_code == 0
+    res = run_cli("posteval", str(out), "--samples", "4", "--json", "--threads", "1")
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.output)
+    assert data["milestones"] == ["left the room", "found the teammate"]
+    subject = Subject.primitive(load_node(p))
+    fresh = posteval_samples(subject, 4, fresh=True)
+    for r in data["runs"]:
+        left, found = r["fresh_milestone_rates"]
+        assert left >= found >= r["fresh_solve_rate"] and len(r["milestone_rates"]) == 2
+        ev = evaluate(subject, load_run(out, r["run"], 8, subject.genome_length).best_genome[None], fresh)
+        assert [left, found] == milestone_rates(ev.outcomes.phase, subject.task.milestones)
+    mean = [float(np.mean([r["fresh_milestone_rates"][k] for r in data["runs"]])) for k in range(2)]
+    assert data["fresh_mean_milestone_rates"] == mean
+    text = run_cli("posteval", str(out), "--samples", "4", "--threads", "1").output
+    assert "left the room" in text and "mean over runs on fresh samples: left the room" in text
+    doc = (ROOT / "docs" / "results.md").read_text()
+    example = json.loads(re.search(r"## `posteval.json`.*?```json\n(.*?)```", doc, re.S).group(1))
+    assert set(example) <= set(data) and set(example["runs"][0]) <= set(data["runs"][0])
+
+
 def test_fresh_samples_come_from_another_seed_than_selection_and_training(tmp_path):
     from hevo.evaluate import Subject, generation_samples, posteval_samples
 

@@ -394,6 +394,9 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
         md.append(f"Selected controller on {batch.size} fresh samples: left the room {pct(left)}, "
                   f"found the teammate {pct(found)}, brought it back (whole task) {pct(done)}.\n")  # fmt: skip
         extra = {"left_room": left, "found_teammate": found, "completed": done}
+        post = read_result(tree, tree.root)["posteval"]
+        if post.get("fresh_mean_milestone_rates"):  # the paper's figures for the monolithic network (§5.1)
+            extra["mean_of_runs"] = [*post["fresh_mean_milestone_rates"], post["fresh_mean_solve_rate"]]
     if subject.task.select_by == "fitness":  # cleaning: fitness per dust configuration (Fig. 9)
         fit = ev.fitness[0]
         groups = {DUST_RATES[c]: fit[batch.cfg == c] for c in subject.task.posteval_configs}
@@ -446,6 +449,9 @@ def monolithic_section(summary: dict, trees: dict[str, Tree]) -> list[str]:
                           f"{pct(part['completed'])} | {paper} |")  # fmt: skip
             else:
                 md.append(f"| {name} | still being evolved | | | {paper} |")
+            if "mean_of_runs" in part:  # what the paper's monolithic figures are: each run's best controller
+                left, found, done = part["mean_of_runs"]
+                md.append(f"| {name}, mean of its runs | {pct(left)} | {pct(found)} | {pct(done)} | {paper} |")
         bm, bh = budget(trees[mono]), budget(trees[hier])
         md.append(f"\nEvolution budget in simulated control cycles at most (runs × generations × genomes × samples "
                   f"× cycles per sample, summed over evolved nodes): {mono} {bm:.3g}, {hier} {bh:.3g} "

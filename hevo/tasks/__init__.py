@@ -125,6 +125,7 @@ class Task:
     Opts: ClassVar[type[Options]]
     default_steps: ClassVar[int]
     phases: ClassVar[tuple[str, ...]] = ()  # named phases of a sequential task (derived fitness)
+    milestones: ClassVar[tuple[str, ...]] = ()  # what ending a sample past phase 1, 2, ... means (post-evaluation)
     select_by: ClassVar[str] = "solve_rate"  # how post-evaluation picks a node's best run (or "fitness")
     in_pymunk: ClassVar[bool] = True  # the virtual e-puck's world models this arena (hevo.robot.virtual)
 
@@ -387,6 +388,7 @@ class Rescue(_RescueArena):
     name = "rescue"
     default_steps = 3000
     phases = PHASES
+    milestones = ("left the room", "found the teammate")  # paper §5.1's post-evaluation of the monolithic network
 
     def fitness(self, out, batch, max_steps):
         return f_monolithic(out, batch.waypoint_dist[out.sample], len(self.phases))
