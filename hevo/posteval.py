@@ -109,7 +109,9 @@ def posteval_subject(subject: Subject, out: Path, samples: int | None = None, ru
         "fresh_mean_solve_rate": float(np.mean([s.fresh_solve_rate for s in scores])),
         "fresh_best_fitness": best.fresh_fitness_mean,
         "milestones": list(task.milestones),
-        "fresh_mean_milestone_rates": [float(np.mean(col)) for col in zip(*(s.fresh_milestone_rates for s in scores))],
+        "fresh_mean_milestone_rates": [
+            float(np.mean([s.fresh_milestone_rates[k] for s in scores])) for k in range(len(task.milestones))
+        ],
     }
     atomic_write(out / "posteval.json", (dumps(result, indent=2) + "\n").encode())
     return result
