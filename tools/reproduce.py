@@ -36,6 +36,7 @@ from hevo.controller.preprogrammed import PushButton  # noqa: E402
 from hevo.evaluate import Subject, evaluate, posteval_samples  # noqa: E402
 from hevo.evolve import load_run  # noqa: E402
 from hevo.pipeline import DONE, Resolver, evolve_tree, read_result, with_overrides  # noqa: E402
+from hevo.posteval import milestone_rates  # noqa: E402
 from hevo.sim.world import REACHED_GOAL  # noqa: E402
 from hevo.tasks.rooms import PATTERNS  # noqa: E402
 from hevo.tree import PreprogrammedConfig, Tree, load_tree  # noqa: E402
@@ -388,8 +389,7 @@ def report_experiment(name: str, tree: Tree, images: Path, md: list[str]) -> dic
     out = ev.outcomes
     extra: dict = {}
     if subject.task.phases:  # the rescue: how far each sample got
-        left = float((out.phase >= 1).mean())
-        found = float((out.phase >= 2).mean())
+        left, found = milestone_rates(out.phase, subject.task.milestones)
         done = float((out.status == REACHED_GOAL).mean())
         md.append(f"Selected controller on {batch.size} fresh samples: left the room {pct(left)}, "
                   f"found the teammate {pct(found)}, brought it back (whole task) {pct(done)}.\n")  # fmt: skip
