@@ -158,7 +158,7 @@ def evolve_tree_distributed(
         assert isinstance(spec, NodeConfig)
         kids = [selected[c] for c in spec.depends if c in selected]
         if only is not None:
-            waiting = [c for c in spec.depends if res.result_hash(c) is None]
+            waiting = res.waiting(name)
             if waiting:
                 raise ConfigError(f"{name}: {', '.join(waiting)} (which it needs) have no current result")
         fresh = name in forced and start is not None

@@ -134,6 +134,10 @@ class Resolver:
         return g
 
     # ---- keys
+    def waiting(self, name: str) -> list[str]:
+        """The children and start_from node of `name` that have no current result yet."""
+        return [c for c in self.tree.depends(name) if self.result_hash(c) is None]
+
     def result_hash(self, name: str) -> str | None:
         """What a parent's key depends on: the hash of this node's current result (None: not available)."""
         spec = self.tree.nodes[name]
@@ -447,7 +451,7 @@ def posteval_node(res: Resolver, name: str, samples: int | None = None) -> dict:
     if not isinstance(spec, NodeConfig):
         evolved = [n for n, s in res.tree.nodes.items() if isinstance(s, NodeConfig)]
         raise ConfigError(f"{res.tree.path}: no evolved node {name!r} (evolved nodes: {', '.join(evolved)})")
-    waiting = [c for c in spec.depends if res.result_hash(c) is None]
+    waiting = res.waiting(name)
     if waiting:
         raise ConfigError(f"{res.tree.path}: {name!r} waits for {', '.join(waiting)}; it has no runs to score yet")
     out = res.work_dir(name)
@@ -500,7 +504,7 @@ def evolve_tree(
         if isinstance(spec, ReferenceConfig):
             res.node(name)  # raises a clear error when the referenced result is missing
             continue
-        waiting = [c for c in spec.depends if res.result_hash(c) is None]
+        waiting = res.waiting(name)
         if waiting:
             needs = ", ".join(waiting)
             raise ConfigError(f"{name}: {needs} (which it needs) have no current result; evolve them first")
